@@ -1,0 +1,134 @@
+"""The mechanical model of Section III: contact forces, wrenches, and the scaling of Section IV.
+
+All vectors are in the object frame; moments are about the centre of mass, so that the scaling
+matrix of eq. (24) is consistent and a result does not depend on where the frame origin is.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import geometry
+from .scenario import Scenario
+
+
+@dataclass(frozen=True, eq=False)
+class ContactModel:
+    """Matrices of eqs. (2) to (17) and (23) to (24) for one scenario.
+
+    Per contact i (M in all): ``lever[i]`` = p_i - centre of mass, ``normal[i]`` = n_i,
+    ``tangents[i]`` = [t_i1, t_i2], ``edges[i]`` = C_i as an (s_i, 3) array, ``sliding[i]`` = d_i,
+    ``force_mode[i]`` = a_i with ``commanded_force[i]`` = f_com_i, and ``jacobian[i]`` = J_i.
+    """
+
+    names: tuple
+    lever: np.ndarray  # (M, 3)
+    normal: np.ndarray  # (M, 3)
+    tangents: np.ndarray  # (M, 2, 3)
+    edges: tuple  # M arrays (s_i, 3)
+    sliding: np.ndarray  # (M,) bool, d_i
+    force_mode: np.ndarray  # (M,) bool, a_i
+    commanded_force: np.ndarray  # (M,)
+    jacobian: tuple  # M arrays (3, L_i)
+    q_known: np.ndarray  # (6,)
+    scaling: np.ndarray  # R, (6, 6)
+    scaling_factor: np.ndarray  # U with R = U^T U, upper triangular (eq. 23)
+    directions: np.ndarray  # l_i, (N, 6)
+
+    @property
+    def size(self) -> int:
+        return len(self.names)
+
+    @property
+    def disturbance_directions(self) -> np.ndarray:
+        """R^(-1/2) l_i of eq. (34), one per row: the R-norm of row i is |l_i|."""
+        return np.linalg.solve(self.scaling_factor, self.directions.T).T
+
+    def wrench_block(self, i: int) -> np.ndarray:
+        """W_i = [I3; p_i x I3] of eq. (5), (6, 3)."""
+        return np.vstack([np.eye(3), geometry.skew(self.lever[i])])
+
+    @property
+    def eligible(self) -> np.ndarray:
+        """Indices of contacts not in actual sliding: the ones that may virtually slide."""
+        return np.flatnonzero(~self.sliding)
+
+
+def paper_directions() -> np.ndarray:
+    """The 76 vertices of eq. (35): +-e_k, then (+-1, ..., +-1)/sqrt(6)."""
+    axes = []
+    for k in range(6):
+        for sign in (1.0, -1.0):
+            e = np.zeros(6)
+            e[k] = sign
+            axes.append(e)
+    corners = [np.array(s) / np.sqrt(6.0) for s in itertools.product((1.0, -1.0), repeat=6)]
+    return np.array(axes + corners)
+
+
+def axis_directions() -> np.ndarray:
+    return paper_directions()[:12]
+
+
+def scaling_matrix(scenario: Scenario) -> np.ndarray:
+    """R of eq. (24), diag(I3, M_o J_o^-1), unless the scenario gives its own."""
+    s = scenario.settings.scaling
+    if isinstance(s, str):
+        r = np.zeros((6, 6))
+        r[:3, :3] = np.eye(3)
+        r[3:, 3:] = scenario.object.mass * np.linalg.inv(scenario.object.inertia)
+        return 0.5 * (r + r.T)
+    return np.asarray(s, dtype=float)
+
+
+def build(scenario: Scenario) -> ContactModel:
+    """Scenario -> contact model (eqs. 2 to 17)."""
+    st = scenario.settings
+    obj = scenario.object
+    names, lever, normal, tangents, edges = [], [], [], [], []
+    sliding, force_mode, fcom, jac = [], [], [], []
+    for c in scenario.contacts:
+        n = c.normal / np.linalg.norm(c.normal)
+        t1, t2 = geometry.tangent_basis(n, c.tangent, st.tangent_rotation_deg)
+        names.append(c.name)
+        lever.append(c.position - obj.center_of_mass)
+        normal.append(n)
+        tangents.append([t1, t2])
+        if c.sliding is not None:
+            edges.append(geometry.kinetic_edge(n, c.sliding, c.friction)[None, :])
+        else:
+            edges.append(geometry.cone_edges(n, t1, t2, c.friction, st.cone_edges))
+        sliding.append(c.sliding is not None)
+        force = c.touches == "finger" and c.mode == "force"
+        force_mode.append(force)
+        fcom.append(c.normal_force if force else 0.0)
+        if c.jacobian is not None:
+            jac.append(np.asarray(c.jacobian, dtype=float))
+        elif force:
+            jac.append(n[:, None])  # hybrid control: free along the normal only
+        else:
+            jac.append(np.zeros((3, 0)))  # position mode (infinite stiffness) or environment
+    q_known = np.concatenate([obj.mass * scenario.gravity_object, np.zeros(3)])
+    r = scaling_matrix(scenario)
+    u = np.linalg.cholesky(r).T
+    d = st.directions
+    if isinstance(d, str):
+        d = paper_directions() if d == "paper76" else axis_directions()
+    return ContactModel(
+        names=tuple(names),
+        lever=np.array(lever),
+        normal=np.array(normal),
+        tangents=np.array(tangents),
+        edges=tuple(edges),
+        sliding=np.array(sliding, dtype=bool),
+        force_mode=np.array(force_mode, dtype=bool),
+        commanded_force=np.array(fcom, dtype=float),
+        jacobian=tuple(jac),
+        q_known=q_known,
+        scaling=r,
+        scaling_factor=u,
+        directions=np.asarray(d, dtype=float),
+    )

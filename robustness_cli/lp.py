@@ -1,0 +1,199 @@
+"""The one thin wrapper around HiGHS (highspy).
+
+Everything that knows about HiGHS lives here: building a model once, changing bounds and
+coefficients between solves, mapping model statuses to three outcomes, retries, and keeping the
+solver's C-level banner and logs off standard output.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import tolerances
+
+INF = float("inf")
+
+OPTIMAL = "optimal"
+UNBOUNDED = "unbounded"
+INFEASIBLE = "infeasible"
+
+
+class SolverError(RuntimeError):
+    """HiGHS gave no trustworthy answer for an LP, even after retries."""
+
+
+@dataclass(frozen=True, eq=False)
+class Solution:
+    """Outcome of one LP solve: status, objective (only when optimal), primal point, dual ray."""
+
+    status: str
+    objective: float | None
+    x: np.ndarray | None
+    dual_ray: np.ndarray | None = None
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """Silence file descriptor 1 while HiGHS prints its banner at construction."""
+    try:
+        fd = os.dup(1)
+    except OSError:  # no standard output at all
+        yield
+        return
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 1)
+            try:
+                yield
+            finally:
+                os.dup2(fd, 1)
+    finally:
+        os.close(fd)
+
+
+def _highs():
+    import highspy
+
+    with _quiet_stdout():
+        h = highspy.Highs()
+        h.setOptionValue("output_flag", False)
+    return h
+
+
+class LinearProgram:
+    """One HiGHS model kept alive across solves; callers change bounds and coefficients.
+
+    Rows are ``row_lower <= A x <= row_upper``, columns ``col_lower <= x <= col_upper``; the
+    objective ``cost . x`` is maximized when ``maximize`` is true.
+    """
+
+    def __init__(self, cost, matrix, row_lower, row_upper, col_lower, col_upper,
+                 maximize: bool = False, want_dual_ray: bool = False):
+        import highspy
+
+        self._hs = highspy
+        a = np.asarray(matrix, dtype=float)
+        self.num_row, self.num_col = a.shape
+        self.want_dual_ray = want_dual_ray
+        self.solves = 0
+        h = _highs()
+        inf = highspy.kHighsInf
+        lp = highspy.HighsLp()
+        lp.num_col_ = self.num_col
+        lp.num_row_ = self.num_row
+        lp.col_cost_ = np.asarray(cost, dtype=float)
+        lp.col_lower_ = np.clip(np.asarray(col_lower, dtype=float), -inf, inf)
+        lp.col_upper_ = np.clip(np.asarray(col_upper, dtype=float), -inf, inf)
+        lp.row_lower_ = np.clip(np.asarray(row_lower, dtype=float), -inf, inf)
+        lp.row_upper_ = np.clip(np.asarray(row_upper, dtype=float), -inf, inf)
+        starts, index, value = [0], [], []
+        for j in range(self.num_col):
+            nz = np.flatnonzero(a[:, j])
+            index.extend(nz.tolist())
+            value.extend(a[nz, j].tolist())
+            starts.append(len(index))
+        lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+        lp.a_matrix_.start_ = np.asarray(starts, dtype=np.int32)
+        lp.a_matrix_.index_ = np.asarray(index, dtype=np.int32)
+        lp.a_matrix_.value_ = np.asarray(value, dtype=float)
+        lp.sense_ = highspy.ObjSense.kMaximize if maximize else highspy.ObjSense.kMinimize
+        self._set_default_options(h)
+        status = h.passModel(lp)
+        if status == highspy.HighsStatus.kError:
+            raise SolverError("HiGHS rejected the model")
+        self._h = h
+        self._inf = inf
+
+    def _set_default_options(self, h) -> None:
+        h.setOptionValue("primal_feasibility_tolerance", tolerances.LP_FEASIBILITY)
+        h.setOptionValue("dual_feasibility_tolerance", tolerances.LP_FEASIBILITY)
+        h.setOptionValue("threads", 1)
+        # These LPs are small and re-solved warm; presolve would only cost time and hide rays.
+        h.setOptionValue("presolve", "off")
+
+    # -- changes between solves ------------------------------------------------------------
+    def set_row_bounds(self, rows, lower, upper) -> None:
+        rows = np.asarray(rows, dtype=np.int32)
+        lo = np.clip(np.asarray(lower, dtype=float), -self._inf, self._inf)
+        hi = np.clip(np.asarray(upper, dtype=float), -self._inf, self._inf)
+        self._h.changeRowsBounds(len(rows), rows, lo, hi)
+
+    def set_col_bounds(self, col: int, lower: float, upper: float) -> None:
+        self._h.changeColBounds(int(col), max(lower, -self._inf), min(upper, self._inf))
+
+    def set_column(self, col: int, rows, values) -> None:
+        for r, v in zip(rows, values):
+            self._h.changeCoeff(int(r), int(col), float(v))
+
+    # -- solving ---------------------------------------------------------------------------
+    def solve(self, where: str = "") -> Solution:
+        """Solve and map the HiGHS model status to optimal, unbounded or infeasible.
+
+        "Unbounded or infeasible" is resolved by a feasibility solve with a zero objective. An
+        unknown status or a numerical failure is retried from a cold start, then with the
+        primal simplex, then with the interior point method; when every attempt fails,
+        SolverError names ``where``. The objective is read only from an optimal solve.
+        """
+        HS = self._hs.HighsModelStatus
+        last = None
+        for attempt in (None, "cold", "primal", "ipm"):
+            self._prepare(attempt)
+            try:
+                status = self._run()
+                if status == HS.kUnboundedOrInfeasible:
+                    status = self._resolve_unbounded_or_infeasible()
+                last = status
+                if status == HS.kOptimal:
+                    x = np.asarray(self._h.getSolution().col_value, dtype=float)
+                    objective = float(self._h.getInfo().objective_function_value)
+                    if np.all(np.isfinite(x)) and np.isfinite(objective):
+                        return Solution(OPTIMAL, objective, x)
+                elif status == HS.kUnbounded:
+                    return Solution(UNBOUNDED, None, None)
+                elif status == HS.kInfeasible:
+                    return Solution(INFEASIBLE, None, None, self._dual_ray())
+            finally:
+                self._restore(attempt)
+        raise SolverError(f"HiGHS could not solve {where or 'an LP'} (model status {last})")
+
+    def _run(self):
+        self.solves += 1
+        self._h.run()
+        return self._h.getModelStatus()
+
+    def _resolve_unbounded_or_infeasible(self):
+        HS = self._hs.HighsModelStatus
+        cost = np.asarray(self._h.getLp().col_cost_, dtype=float)
+        idx = np.arange(self.num_col, dtype=np.int32)
+        self._h.changeColsCost(self.num_col, idx, np.zeros(self.num_col))
+        try:
+            status = self._run()
+        finally:
+            self._h.changeColsCost(self.num_col, idx, cost)
+        if status == HS.kOptimal:
+            return HS.kUnbounded
+        return status
+
+    def _dual_ray(self):
+        if not self.want_dual_ray:
+            return None
+        _, has_ray, values = self._h.getDualRay()
+        return np.asarray(values, dtype=float) if has_ray else None
+
+    def _prepare(self, attempt) -> None:
+        if attempt is None:
+            return
+        self._h.clearSolver()
+        if attempt == "primal":
+            self._h.setOptionValue("simplex_strategy", 4)
+        elif attempt == "ipm":
+            self._h.setOptionValue("solver", "ipm")
+
+    def _restore(self, attempt) -> None:
+        if attempt in ("primal", "ipm"):
+            self._h.setOptionValue("simplex_strategy", 1)
+            self._h.setOptionValue("solver", "choose")
