@@ -161,6 +161,7 @@ class Result:
     seconds: float
     model: ContactModel
     pattern_rows: list = field(default_factory=list)  # diagnostics, one per pattern considered
+    scenario: object = None  # the scenario it was computed for, when known
 
     @property
     def robustness(self) -> float | None:

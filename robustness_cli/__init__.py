@@ -1,0 +1,20 @@
+"""robustness_cli: a quantitative test for the robustness of graspless manipulation.
+
+Implements Maeda and Arai's measure: virtual-sliding patterns (eq. 28), LP (34) per pattern and
+disturbance direction, and min over directions of max over patterns (eq. 33).
+
+    from robustness_cli import load_scenario, evaluate
+    result = evaluate(load_scenario("scenarios/paper/push-two-fingers.yaml"))
+    result.robustness   # 0.882
+"""
+
+from .api import evaluate, load_scenario, scenario_from_dict
+from .errors import InputError
+from .lp import SolverError
+from .measure import Result
+from .scenario import Scenario, with_overrides
+
+__version__ = "0.1.0"
+
+__all__ = ["evaluate", "load_scenario", "scenario_from_dict", "with_overrides", "Result", "Scenario",
+           "InputError", "SolverError", "__version__"]

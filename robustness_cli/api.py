@@ -1,0 +1,24 @@
+"""The Python API: one call from a scenario (file, text or data) to a result."""
+
+from __future__ import annotations
+
+from . import contact_model, measure, scenario as scenario_mod
+from .scenario import Scenario
+
+
+def load_scenario(path, overrides=()) -> Scenario:
+    """Read and validate a scenario file; ``overrides`` are (dotted path, value) pairs."""
+    return scenario_mod.load(path, overrides)
+
+
+def scenario_from_dict(data: dict, name: str | None = None) -> Scenario:
+    """Validate a scenario given as plain Python data (the YAML structure)."""
+    return scenario_mod.validate(data, name)
+
+
+def evaluate(scenario: Scenario, method: str | None = None, search: str | None = None) -> measure.Result:
+    """Robustness of a scenario by eq. (33); method and search default to its settings."""
+    model = contact_model.build(scenario)
+    result = measure.evaluate(model, method or scenario.settings.method, search or scenario.settings.search)
+    result.scenario = scenario
+    return result

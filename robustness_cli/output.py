@@ -1,0 +1,215 @@
+"""Writers: terminal summary, strict JSON and per-pattern CSV; every file is written atomically.
+
+Infinite values never reach JSON as literals: ``robustness`` is null unless the status is
+``ok``, and every other value that may be infinite (``minimax``, per-direction values) is a
+number or one of the strings ``"inf"`` and ``"-inf"``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .kinematics import pattern_text, signs
+from .measure import Result
+
+FORMAT = "robustness-cli/1"
+
+
+def number(v):
+    """A float as strict JSON: finite numbers as they are, infinities as "inf"/"-inf", NaN as null."""
+    if v is None:
+        return None
+    v = float(v)
+    if math.isnan(v):
+        return None
+    if math.isinf(v):
+        return "inf" if v > 0 else "-inf"
+    return v
+
+
+def _vec(v):
+    return None if v is None else [number(x) for x in np.asarray(v, dtype=float)]
+
+
+def pattern_json(model, pattern):
+    if pattern is None:
+        return None
+    out = []
+    for i, code in enumerate(pattern):
+        entry = {"contact": model.names[i], "virtual_sliding": bool(code)}
+        if code:
+            entry["signs"] = list(signs(code))
+        if model.sliding[i]:
+            entry["actual_sliding"] = True
+        out.append(entry)
+    return {"text": pattern_text(pattern), "contacts": out}
+
+
+def resolved_contacts(model, scenario=None):
+    out = []
+    contacts = scenario.contacts if scenario is not None else [None] * model.size
+    for i, c in enumerate(contacts):
+        entry = {
+            "name": model.names[i],
+            "position": _vec(model.lever[i] + (scenario.object.center_of_mass if scenario else 0)),
+            "normal": _vec(model.normal[i]),
+            "t1": _vec(model.tangents[i][0]),
+            "t2": _vec(model.tangents[i][1]),
+            "cone_edges": int(model.edges[i].shape[0]),
+            "actual_sliding": bool(model.sliding[i]),
+            "force_mode": bool(model.force_mode[i]),
+        }
+        if c is not None:
+            entry.update({"touches": c.touches, "mode": c.mode, "friction": c.friction,
+                          "normal_force": c.normal_force, "sliding": _vec(c.sliding),
+                          "from": c.key})
+        out.append(entry)
+    return out
+
+
+def to_json(result: Result, scenario=None) -> dict:
+    model = result.model
+    crit = result.critical_direction
+    forces = None
+    if result.critical_forces is not None:
+        forces = [{"contact": model.names[i], "force": _vec(f)} for i, f in enumerate(result.critical_forces)]
+    doc = {
+        "format": FORMAT,
+        "robustness": number(result.robustness) if result.robustness is not None else None,
+        "status": result.status,
+        "method": result.method,
+        "search": result.search,
+        "minimax": number(result.minimax),
+        "critical": None if crit is None else {
+            "direction": int(crit),
+            "vector": _vec(result.critical_vector),
+            "disturbance": _vec(result.disturbance),
+            "pattern": pattern_json(model, result.critical_pattern),
+            "pattern_words": result.pattern_words,
+            "contact_forces": forces,
+        },
+        "directions": [{"index": i, "value": number(v), "exact": bool(e)}
+                       for i, (v, e) in enumerate(zip(result.direction_values, result.direction_exact))],
+        "counts": dict(result.counts),
+        "seconds": round(result.seconds, 6),
+    }
+    if scenario is not None:
+        settings = scenario.settings.as_dict()
+        settings.update({"method": result.method, "search": result.search,
+                         "gravity": _vec(scenario.gravity), "scaling_matrix": model.scaling.tolist(),
+                         "directions_count": len(model.directions)})
+        doc["settings"] = settings
+        doc["scenario"] = {"name": scenario.name, "path": scenario.path, "sha256": scenario.digest,
+                           "overrides": {k: v for k, v in scenario.overrides}}
+    doc["contacts"] = resolved_contacts(model, scenario)
+    return doc
+
+
+def dumps(doc) -> str:
+    return json.dumps(doc, indent=2, allow_nan=False) + "\n"
+
+
+def csv_rows(result: Result):
+    n = len(result.model.directions)
+    header = ["pattern", "B", "S", "kinematic", "maximal", "equilibrium", "note"] + [f"d{i}" for i in range(n)]
+    yield header
+    for row in result.pattern_rows:
+        if row.pattern is None:
+            b = s = "relaxed"
+            text = "relaxed (whole cones)"
+        else:
+            text = pattern_text(row.pattern)
+            b = " ".join("1" if c else "0" for c in row.pattern)
+            s = text
+        yield [text, b, s, row.kinematic, _flag(row.maximal), _flag(row.equilibrium), row.note] + \
+            [row.cells.get(i, "") for i in range(n)]
+
+
+def _flag(v):
+    return "" if v is None else ("yes" if v else "no")
+
+
+def to_csv(result: Result) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    for r in csv_rows(result):
+        w.writerow(r)
+    return buf.getvalue()
+
+
+def write_text(path, text: str) -> None:
+    """Write a file atomically (a temporary file in the same folder, then rename); '-' is stdout."""
+    if str(path) == "-":
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return
+    p = Path(path)
+    folder = p.parent if str(p.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, p)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def fmt(v) -> str:
+    if v is None:
+        return "-"
+    if v == float("inf"):
+        return "inf"
+    if v == -float("inf"):
+        return "-inf"
+    return f"{v:.4g}" if abs(v) >= 1e-3 or v == 0 else f"{v:.3e}"
+
+
+def direction_words(vector) -> str:
+    names = ["fx", "fy", "fz", "mx", "my", "mz"]
+    nz = [(names[k], x) for k, x in enumerate(vector) if abs(x) > 1e-12]
+    if len(nz) == 1:
+        return ("+" if nz[0][1] > 0 else "-") + nz[0][0]
+    return " ".join(("+" if x > 0 else "-") + n for n, x in nz)
+
+
+def summary(result: Result, scenario=None) -> str:
+    c = result.counts
+    lines = []
+    if scenario is not None:
+        head = scenario.name + (f"  ({scenario.path})" if scenario.path else "")
+        if scenario.overrides:
+            head += "  with " + ", ".join(f"{k}={v}" for k, v in scenario.overrides)
+        lines.append(head)
+    value = fmt(result.minimax) if result.status == "ok" else {
+        "unbounded": "inf (unbounded: resists any disturbance)",
+        "no-equilibrium": f"none (no pattern holds the object even without a disturbance; eq. (33) gives {fmt(result.minimax)})",
+    }[result.status]
+    lines.append(f"  robustness  {value}")
+    lines.append(f"  status      {result.status}")
+    lines.append(f"  method      {result.method} ({result.search} search)")
+    if result.critical_direction is not None:
+        vec = result.critical_vector
+        lines.append(f"  critical    direction {result.critical_direction} of {len(result.model.directions)}: "
+                     f"{direction_words(vec)}  l = ({', '.join(f'{x:.3g}' for x in vec)})")
+        lines.append(f"  pattern     {result.pattern_words}")
+    lines.append(f"  patterns    {c.get('patterns_visited', 0)} visited, {c.get('kinematically_feasible', 0)} "
+                 f"kinematically feasible, {c.get('maximal_patterns', 0)} maximal")
+    lines.append(f"  LP solves   {c.get('lp_solves', 0)} ({c.get('kinematic_lp_solves', 0)} kinematic, "
+                 f"{c.get('force_lp_solves', 0)} force)")
+    lines.append(f"  time        {result.seconds:.3f} s")
+    return "\n".join(lines) + "\n"
