@@ -42,3 +42,20 @@ def values_equal(a: float, b: float) -> bool:
     if abs(a) == float("inf") or abs(b) == float("inf"):
         return False
     return abs(a - b) <= VALUE_ATOL + VALUE_RTOL * max(abs(a), abs(b))
+
+#: Geometry (bodies.py, environment.py). Lengths are relative to the object's size, the diagonal
+#: of its bounding box. Two vertices closer than COINCIDENT coincide; a face's vertices may be
+#: COPLANAR off its plane, and hull triangles whose planes agree within it form one face.
+COINCIDENT = 1e-9
+COPLANAR = 1e-7
+
+#: A vertex within TOUCH of an environment plane touches it; one further than TOUCH behind the
+#: plane penetrates it (an error). A scenario may give its own tolerance per plane.
+TOUCH = 1e-6
+
+#: A finger within ON_SURFACE of the object's surface lies on it; it lies on a face when it is
+#: within ON_SURFACE of that face's plane.
+ON_SURFACE = 1e-6
+
+#: A rotation matrix given in a pose may differ from orthonormal by this (max |R^T R - I|).
+ROTATION_ORTHONORMAL = 1e-6
