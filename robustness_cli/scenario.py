@@ -12,13 +12,13 @@ import copy
 import difflib
 import hashlib
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 import yaml
 
-from . import geometry, tolerances
+from . import bodies, environment, geometry, tolerances
 from .errors import InputError
 
 METHODS = ("paper", "no-static-friction")
@@ -50,6 +50,8 @@ class RigidObject:
     inertia: np.ndarray  # about the centre of mass, object frame
     rotation: np.ndarray  # object frame -> world frame
     size: tuple | None = None
+    body: object = None  # bodies.Polyhedron of a box or polyhedron: the shape contacts come from
+    translation: np.ndarray | None = None  # world position of the object-frame origin
 
 
 @dataclass(frozen=True, eq=False)
@@ -308,9 +310,13 @@ def _spd(doc, path, r):
 # sections
 
 TOP_KEYS = ("name", "description", "object", "gravity", "friction", "contacts", "settings",
-            "expect", "sweep")
-OBJECT_KEYS = ("box", "mass", "center_of_mass", "inertia", "pose")
-POSE_KEYS = ("axis", "angle_deg")
+            "expect", "sweep", "environment", "fingers")
+OBJECT_KEYS = ("box", "polyhedron", "mass", "density", "center_of_mass", "inertia", "pose")
+POSE_KEYS = ("axis", "angle_deg", "matrix", "about", "translation")
+POLYHEDRON_KEYS = ("vertices", "faces")
+PLANE_KEYS = ("name", "point", "normal", "friction", "world_sliding", "world_tangent", "tolerance")
+FINGER_KEYS = ("name", "position", "mode", "normal_force", "normal", "world_normal", "friction",
+               "sliding", "world_sliding", "tangent", "world_tangent", "jacobian")
 CONTACT_KEYS = ("name", "position", "face", "line", "normal", "world_normal", "touches", "mode",
                 "normal_force", "friction", "sliding", "world_sliding", "tangent", "world_tangent",
                 "jacobian")
@@ -323,17 +329,35 @@ def _object(doc, data):
     path = ["object"]
     obj = _mapping(doc, path, data.get("object"))
     _keys(doc, path, obj, OBJECT_KEYS)
-    if "mass" not in obj:
-        doc.error(path + ["mass"], "missing (the object's mass)")
-    mass = _number(doc, path + ["mass"], obj["mass"], minimum=0.0, strict=True)
-    size = None
+    if "mass" in obj and "density" in obj:
+        doc.error(path + ["density"], "give mass or density, not both")
+    if "mass" not in obj and "density" not in obj:
+        doc.error(path + ["mass"], "missing (the object's mass, or its density with box or polyhedron)")
+    mass = density = None
+    if "mass" in obj:
+        mass = _number(doc, path + ["mass"], obj["mass"], minimum=0.0, strict=True)
+    shapes = [k for k in ("box", "polyhedron", "inertia") if k in obj]
+    if len(shapes) > 1:
+        doc.error(path + [shapes[1]], f"give one of box, polyhedron or inertia, not {' and '.join(shapes)}")
+    if "density" in obj:
+        if shapes not in (["box"], ["polyhedron"]):
+            doc.error(path + ["density"], "a density needs the object's shape: box or polyhedron")
+        density = _number(doc, path + ["density"], obj["density"], minimum=0.0, strict=True)
+    size = body = None
+    com = np.zeros(3)
     if "box" in obj:
         size = tuple(_vector(doc, path + ["box"], obj["box"]))
         if min(size) <= 0:
             doc.error(path + ["box"], "box sides must be positive")
-        if "inertia" in obj:
-            doc.error(path + ["inertia"], "give either box or inertia, not both")
+        body = bodies.box(size)
+        if mass is None:
+            mass = density * float(np.prod(size))
         inertia = geometry.box_inertia(size, mass)
+    elif "polyhedron" in obj:
+        body = _polyhedron(doc, path + ["polyhedron"], obj["polyhedron"])
+        mass, com, inertia = body.mass_properties(mass=mass, density=density)
+        if "center_of_mass" in obj:
+            doc.error(path + ["center_of_mass"], "follows from the polyhedron (uniform density); do not give it")
     elif "inertia" in obj:
         inertia = _matrix(doc, path + ["inertia"], obj["inertia"], 3, 3)
         if np.max(np.abs(inertia - inertia.T)) > 1e-9 * np.max(np.abs(inertia)):
@@ -341,18 +365,12 @@ def _object(doc, data):
         if np.linalg.eigvalsh(inertia)[0] <= 0:
             doc.error(path + ["inertia"], "inertia tensor must be positive definite")
     else:
-        doc.error(path, "needs box (its size) or inertia (a 3 x 3 tensor about the centre of mass)")
-    com = np.zeros(3)
+        doc.error(path, "needs box (its size), polyhedron (its vertices) or inertia (a 3 x 3 tensor about "
+                  "the centre of mass)")
     if "center_of_mass" in obj:
         com = _vector(doc, path + ["center_of_mass"], obj["center_of_mass"])
-    rot = np.eye(3)
-    if obj.get("pose") is not None:
-        pose = _mapping(doc, path + ["pose"], obj["pose"])
-        _keys(doc, path + ["pose"], pose, POSE_KEYS)
-        axis = _vector(doc, path + ["pose", "axis"], pose.get("axis", [1, 0, 0]), nonzero=True)
-        angle = _number(doc, path + ["pose", "angle_deg"], pose.get("angle_deg", 0.0))
-        rot = geometry.rotation(axis, angle)
-    return RigidObject(mass, com, inertia, rot, size)
+    rot, translation = _pose(doc, path + ["pose"], obj.get("pose"))
+    return RigidObject(mass, com, inertia, rot, size, body, translation)
 
 
 def _direction(doc, path, c, key, world_key, rot, required):
@@ -457,6 +475,173 @@ def _contacts(doc, data, rot, default_mu):
     return tuple(out)
 
 
+# --------------------------------------------------------------------------------------------
+# geometry: the pose, the polyhedron, contacts from environment planes and fingers
+
+def _pose(doc, path, pose):
+    """(rotation object -> world, world position of the object origin).
+
+    x_world = R (x - about) + about + translation: ``about`` (object frame) stays in place under
+    the rotation, so a tilt about an edge keeps the edge where it was.
+    """
+    if pose is None:
+        return np.eye(3), np.zeros(3)
+    _mapping(doc, path, pose)
+    _keys(doc, path, pose, POSE_KEYS)
+    if "matrix" in pose:
+        for k in ("axis", "angle_deg"):
+            if k in pose:
+                doc.error(path + [k], "give matrix, or axis and angle_deg, not both")
+        m = _matrix(doc, path + ["matrix"], pose["matrix"], 3, 3)
+        if m.shape != (3, 3):
+            doc.error(path + ["matrix"], "expected a 3 x 3 rotation matrix")
+        err = float(np.max(np.abs(m.T @ m - np.eye(3))))
+        if err > tolerances.ROTATION_ORTHONORMAL:
+            doc.error(path + ["matrix"], f"not a rotation matrix: its columns are not orthonormal "
+                      f"(max |R^T R - I| = {err:.3g})")
+        if np.linalg.det(m) < 0:
+            doc.error(path + ["matrix"], "not a rotation matrix: it is a reflection (determinant -1)")
+        u, _, vt = np.linalg.svd(m)
+        rot = u @ vt
+    else:
+        axis = _vector(doc, path + ["axis"], pose.get("axis", [1, 0, 0]), nonzero=True)
+        rot = geometry.rotation(axis, _number(doc, path + ["angle_deg"], pose.get("angle_deg", 0.0)))
+    about = _vector(doc, path + ["about"], pose["about"]) if "about" in pose else np.zeros(3)
+    shift = _vector(doc, path + ["translation"], pose["translation"]) if "translation" in pose else np.zeros(3)
+    return rot, environment.Pose.about(rot, about, shift).translation
+
+
+def _polyhedron(doc, path, spec):
+    _mapping(doc, path, spec)
+    _keys(doc, path, spec, POLYHEDRON_KEYS)
+    if "vertices" not in spec:
+        doc.error(path + ["vertices"], "missing (the polyhedron's corners, object frame)")
+    verts = spec["vertices"]
+    if not isinstance(verts, list):
+        doc.error(path + ["vertices"], f"expected a list of points, got {_kind(verts)}")
+    v = np.array([_vector(doc, path + ["vertices", j], p) for j, p in enumerate(verts)]).reshape(-1, 3)
+    faces = None
+    if "faces" in spec:
+        faces = spec["faces"]
+        if not isinstance(faces, list) or not faces:
+            doc.error(path + ["faces"], f"expected a list of faces (lists of vertex indices), got {_kind(faces)}")
+    try:
+        return bodies.polyhedron(v, faces)
+    except bodies.GeometryError as exc:
+        doc.error(path + exc.where, exc.message)
+
+
+class _Within(_Doc):
+    """Reports errors of a generated contact at the item it came from (environment[i], fingers[i])."""
+
+    def __init__(self, doc, section, index):
+        super().__init__(doc.data, doc.lines, doc.file)
+        self.where = [section, index]
+
+    def error(self, path, message):
+        path = list(path)
+        if path[:1] == ["contacts"]:
+            path = self.where + path[2:]
+        super().error(path, message)
+
+
+def _generated(doc, section, index, item, rot, default_mu):
+    """One generated contact item, validated as an entry of ``contacts``."""
+    out = _contacts(_Within(doc, section, index), {"contacts": [item]}, rot, default_mu)
+    return out
+
+
+def _environment(doc, data, obj, default_mu):
+    """Point contacts where the posed object touches the planes of ``environment`` (Section V)."""
+    items = data.get("environment")
+    if items is None:
+        return []
+    if not isinstance(items, list) or not items:
+        doc.error(["environment"], "expected a non-empty list of planes")
+    if obj.body is None:
+        doc.error(["environment"], "needs the object's shape (object.box or object.polyhedron) to find contacts")
+    pose = environment.Pose(obj.rotation, obj.translation)
+    out = []
+    for i, p in enumerate(items):
+        path = ["environment", i]
+        _mapping(doc, path, p)
+        _keys(doc, path, p, PLANE_KEYS)
+        name = p.get("name")
+        if not isinstance(name, str) or not name.strip():
+            doc.error(path + ["name"], "missing (every plane needs a name)" if name is None
+                      else f"expected a name, got {_kind(name)}")
+        for k, what in (("point", "a point of the plane, world frame"),
+                        ("normal", "the plane's normal, world frame, toward the object")):
+            if k not in p:
+                doc.error(path + [k], f"missing ({what})")
+        point = _vector(doc, path + ["point"], p["point"])
+        normal = _vector(doc, path + ["normal"], p["normal"], nonzero=True)
+        tol = _number(doc, path + ["tolerance"], p["tolerance"], minimum=0.0) if "tolerance" in p else None
+        try:
+            t = environment.touch(obj.body, pose, environment.Plane(name, point, geometry.unit(normal), tol))
+        except bodies.GeometryError as exc:
+            doc.error(path, exc.message)
+        item = {"name": name, "normal": t.normal.tolist()}
+        if t.feature == "face":
+            item["face"] = [q.tolist() for _, q in t.points[:-1]]
+        elif t.feature == "edge":
+            item["line"] = [t.points[0][1].tolist(), t.points[1][1].tolist()]
+        else:
+            item["position"] = t.points[0][1].tolist()
+        for k in ("friction", "world_sliding", "world_tangent"):
+            if k in p:
+                item[k] = p[k]
+        key = f"{key_name(path)} ({t.feature})"
+        out += [(replace(c, key=key), path) for c in _generated(doc, "environment", i, item, obj.rotation, default_mu)]
+    return out
+
+
+def _fingers(doc, data, obj, default_mu):
+    """Finger contacts at points of the surface; the normal is the inward normal of their face."""
+    items = data.get("fingers")
+    if items is None:
+        return []
+    if not isinstance(items, list) or not items:
+        doc.error(["fingers"], "expected a non-empty list of fingers")
+    if obj.body is None:
+        doc.error(["fingers"], "needs the object's shape (object.box or object.polyhedron); without one, "
+                  "write fingers as contacts with touches: finger")
+    out = []
+    for i, f in enumerate(items):
+        path = ["fingers", i]
+        _mapping(doc, path, f)
+        _keys(doc, path, f, FINGER_KEYS)
+        if "position" not in f:
+            doc.error(path + ["position"], "missing (a point of the object's surface, object frame)")
+        pos = _vector(doc, path + ["position"], f["position"])
+        given = "normal" in f or "world_normal" in f
+        try:
+            n = environment.finger_normal(obj.body, pos, need_normal=not given)
+        except bodies.GeometryError as exc:
+            doc.error(path + ["position"], exc.message)
+        item = dict(f, touches="finger")
+        if not given:
+            item["normal"] = n.tolist()
+        out += [(replace(c, key=key_name(path)), path)
+                for c in _generated(doc, "fingers", i, item, obj.rotation, default_mu)]
+    return out
+
+
+def _all_contacts(doc, data, obj, default_mu):
+    """Written contacts, then those of ``environment`` and ``fingers``; names must be unique."""
+    generated = data.get("environment") is not None or data.get("fingers") is not None
+    written = []
+    if not generated or data.get("contacts") not in (None, []):
+        written = [(c, ["contacts"]) for c in _contacts(doc, data, obj.rotation, default_mu)]
+    everything = written + _environment(doc, data, obj, default_mu) + _fingers(doc, data, obj, default_mu)
+    seen = {}
+    for c, path in everything:
+        if c.name in seen:
+            doc.error(path, f"duplicate contact name {c.name!r} ({seen[c.name]} and {c.key})")
+        seen[c.name] = c.key
+    return tuple(c for c, _ in everything)
+
+
 def _settings(doc, data):
     path = ["settings"]
     s = data.get("settings") or {}
@@ -538,7 +723,7 @@ def validate(data, file=None, lines=None, digest="", overrides=()) -> Scenario:
     default_mu = None
     if "friction" in data:
         default_mu = _number(doc, ["friction"], data["friction"], minimum=0.0)
-    contacts = _contacts(doc, data, obj.rotation, default_mu)
+    contacts = _all_contacts(doc, data, obj, default_mu)
     settings = _settings(doc, data)
     expect = _expectations(doc, data)
     sweep = data.get("sweep")
