@@ -728,7 +728,9 @@ def validate(data, file=None, lines=None, digest="", overrides=()) -> Scenario:
     expect = _expectations(doc, data)
     sweep = data.get("sweep")
     if sweep is not None:
-        _mapping(doc, ["sweep"], sweep)
+        from .sweep import validate_block  # the sweep: format lives with the sweeps
+
+        validate_block(doc, sweep)
     name = data.get("name")
     if name is None:
         name = Path(file).stem if file else "scenario"

@@ -1,0 +1,586 @@
+"""Parameter sweeps: a grid of ``--set`` overrides evaluated point by point into a tidy CSV.
+
+The grid comes from the scenario's ``sweep:`` block and from ``PATH=START:STOP:STEP`` or
+``PATH=V1,V2,...`` specifications; the first parameter varies slowest. Each point is evaluated
+once per method, giving one row per (point, method) in grid order (the tidy, long format).
+Rows are appended and flushed one at a time, so an interrupted sweep leaves a valid file that
+``resume=True`` completes. Every row carries the sweep's identity (``sweep_id``: a hash of the
+scenario text, the grid, the methods and the search), which resume and merge check.
+
+The ``sweep:`` block of a scenario::
+
+    sweep:
+      parameters:                          # dotted path -> range or list of values
+        friction: {start: 0, stop: 2, step: 0.1}
+        object.pose.angle_deg: [0, 10, 20]
+      methods: [paper, no-static-friction] # optional; default the scenario's method
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import itertools
+import json
+import multiprocessing
+import os
+import sys
+from dataclasses import dataclass
+from decimal import Decimal, InvalidOperation
+from pathlib import Path
+
+import yaml
+
+from . import api, output
+from . import scenario as scenario_mod
+from .errors import InputError
+from .lp import SolverError
+from .scenario import METHODS, SEARCHES
+
+FORMAT = "robustness-cli/sweep-1"
+MAX_POINTS = 1_000_000
+BLOCK_KEYS = ("parameters", "methods")
+RANGE_KEYS = ("start", "stop", "step")
+RESULT_COLUMNS = ("method", "robustness", "status", "critical_direction", "critical_vector", "pattern",
+                  "lp_solves", "seconds", "note")
+META_COLUMNS = ("scenario", "sweep_id", "rows_total")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One swept parameter: a dotted scenario path and its values in order."""
+
+    path: str
+    values: tuple
+
+
+@dataclass(frozen=True)
+class Task:
+    row: int
+    point: int
+    values: tuple
+    method: str
+
+
+# --------------------------------------------------------------------------------------------
+# grid specifications
+
+def frange(start, stop, step, where="") -> tuple:
+    """start, start + step, ... up to stop inclusive, in decimal (so 0:1:0.1 gives 0.3, not 0.30000000000000004)."""
+    try:
+        a, b, s = (Decimal(repr(float(x))) for x in (start, stop, step))
+    except (InvalidOperation, ValueError, TypeError, OverflowError):
+        raise InputError(f"{where}start, stop and step must be numbers") from None
+    if not all(x.is_finite() for x in (a, b, s)):
+        raise InputError(f"{where}start, stop and step must be finite")
+    if s <= 0:
+        raise InputError(f"{where}step must be positive, got {float(s):g}")
+    if b < a:
+        raise InputError(f"{where}stop ({float(b):g}) is below start ({float(a):g})")
+    n = int((b - a) / s) + 1
+    if n > MAX_POINTS:
+        raise InputError(f"{where}{n} values is too many (at most {MAX_POINTS})")
+    return tuple(float(a + i * s) for i in range(n))
+
+
+def _scalar(text: str, where: str):
+    try:
+        v = yaml.safe_load(text)
+    except yaml.YAMLError:
+        raise InputError(f"{where}cannot read value {text!r}") from None
+    if isinstance(v, (dict, list)) or v is None:
+        raise InputError(f"{where}expected a single value, got {text!r}")
+    return v
+
+
+def parse_axis(text: str) -> Axis:
+    """``PATH=START:STOP:STEP``, ``PATH=V1,V2,...`` or ``PATH=VALUE`` (a one-value axis).
+
+    A value that starts with ``[`` or ``{`` is one YAML value (``object.pose.axis=[1,0,0]``).
+    """
+    if "=" not in text or not text.split("=", 1)[0].strip():
+        raise InputError(f"--set expects PATH=START:STOP:STEP or PATH=V1,V2,..., got {text!r}")
+    path, spec = (s.strip() for s in text.split("=", 1))
+    where = f"--set {path}: "
+    if not spec:
+        raise InputError(f"{where}no values given")
+    if spec[0] in "[{":
+        return Axis(path, (scenario_mod.parse_override(text)[1],))
+    if ":" in spec:
+        parts = spec.split(":")
+        if len(parts) != 3:
+            raise InputError(f"{where}a range is START:STOP:STEP, got {spec!r}")
+        nums = [_scalar(p, where) for p in parts]
+        if any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in nums):
+            raise InputError(f"{where}a range is START:STOP:STEP of numbers, got {spec!r}")
+        return Axis(path, frange(*nums, where=where))
+    values = tuple(_scalar(p.strip(), where) for p in spec.split(","))
+    return Axis(path, values)
+
+
+def validate_block(doc, raw, path=("sweep",)):
+    """Check a scenario's ``sweep:`` block; returns (axes, methods). ``doc`` reports errors with lines."""
+    path = list(path)
+    if not isinstance(raw, dict):
+        doc.error(path, f"expected a mapping with parameters (and methods), got {scenario_mod._kind(raw)}")
+    scenario_mod._keys(doc, path, raw, BLOCK_KEYS)
+    params = raw.get("parameters")
+    if not isinstance(params, dict) or not params:
+        doc.error(path + ["parameters"], "expected a mapping of dotted paths to ranges "
+                  "({start, stop, step}) or lists of values")
+    axes = []
+    for name, spec in params.items():
+        p = path + ["parameters", name]
+        if isinstance(spec, dict):
+            scenario_mod._keys(doc, p, spec, RANGE_KEYS)
+            for k in RANGE_KEYS:
+                if k not in spec:
+                    doc.error(p + [k], "missing (a range needs start, stop and step)")
+            nums = [scenario_mod._number(doc, p + [k], spec[k]) for k in RANGE_KEYS]
+            try:
+                values = frange(*nums)
+            except InputError as exc:
+                doc.error(p, exc.message)
+        elif isinstance(spec, list):
+            if not spec:
+                doc.error(p, "expected at least one value")
+            for i, v in enumerate(spec):
+                if isinstance(v, (dict, list)) or v is None:
+                    doc.error(p + [i], f"expected a single value, got {scenario_mod._kind(v)}")
+            values = tuple(spec)
+        else:
+            doc.error(p, f"expected a range {{start, stop, step}} or a list of values, got {scenario_mod._kind(spec)}")
+        axes.append(Axis(str(name), values))
+    methods = raw.get("methods")
+    if methods is None:
+        methods = ()
+    else:
+        if isinstance(methods, str):
+            methods = [methods]
+        if not isinstance(methods, list) or not methods:
+            doc.error(path + ["methods"], "expected a method or a list of methods")
+        for i, m in enumerate(methods):
+            scenario_mod._choice(doc, path + ["methods", i], m, METHODS)
+        if len(set(methods)) != len(methods):
+            doc.error(path + ["methods"], "a method is named twice")
+    return tuple(axes), tuple(methods)
+
+
+def parse_methods(values) -> tuple:
+    """``--method`` values: names, comma lists, or ``all``; duplicates dropped, order kept."""
+    out = []
+    for v in values:
+        for m in str(v).split(","):
+            m = m.strip()
+            if m == "all":
+                out.extend(METHODS)
+            elif m in METHODS:
+                out.append(m)
+            else:
+                raise InputError(f"--method: unknown method {m!r} (expected {', '.join(METHODS)} or all)")
+    return tuple(dict.fromkeys(out))
+
+
+def parse_shard(text: str) -> tuple[int, int]:
+    """``K/N`` with 1 <= K <= N."""
+    try:
+        k, n = (int(x) for x in str(text).split("/"))
+    except ValueError:
+        raise InputError(f"--shard expects K/N (e.g. 2/8), got {text!r}") from None
+    if n < 1 or not 1 <= k <= n:
+        raise InputError(f"--shard {text}: needs 1 <= K <= N")
+    return k, n
+
+
+# --------------------------------------------------------------------------------------------
+# the plan
+
+@dataclass(frozen=True)
+class Plan:
+    """What a sweep computes: every (point, method) row of the grid, or one shard of them."""
+
+    scenario: object
+    axes: tuple
+    methods: tuple
+    search: str
+    shard: tuple = (1, 1)
+
+    @property
+    def points(self) -> int:
+        n = 1
+        for a in self.axes:
+            n *= len(a.values)
+        return n
+
+    @property
+    def rows_total(self) -> int:
+        return self.points * len(self.methods)
+
+    @property
+    def header(self) -> list:
+        return ["row", "point", *[a.path for a in self.axes], *RESULT_COLUMNS, *META_COLUMNS]
+
+    @property
+    def sweep_id(self) -> str:
+        """A hash of everything that decides the rows' values (not the shard)."""
+        ident = {"format": FORMAT, "scenario": self.scenario.name, "sha256": self.scenario.digest,
+                 "overrides": [[k, v] for k, v in self.scenario.overrides],
+                 "axes": [[a.path, list(a.values)] for a in self.axes],
+                 "methods": list(self.methods), "search": self.search}
+        text = json.dumps(ident, sort_keys=True, default=str, allow_nan=False)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def tasks(self):
+        """The rows of this shard, in grid order (a shard takes every N-th point)."""
+        k, n = self.shard
+        m = len(self.methods)
+        for point, values in enumerate(itertools.product(*[a.values for a in self.axes])):
+            if point % n != k - 1:
+                continue
+            for j, method in enumerate(self.methods):
+                yield Task(point * m + j, point, values, method)
+
+
+def make_plan(scenario, axes=(), methods=(), search=None, shard=(1, 1), check=True) -> Plan:
+    """Combine the scenario's ``sweep:`` block with extra axes (same path: replaced) and methods.
+
+    With ``check``, every point's scenario is validated now, so bad values fail before any work.
+    """
+    block_axes, block_methods = (), ()
+    if scenario.sweep is not None:
+        block_axes, block_methods = validate_block(scenario_mod._Doc(None, {}, scenario.path), scenario.sweep)
+    merged = {a.path: a for a in block_axes}
+    for a in axes:
+        merged[a.path] = a
+    if not merged:
+        raise InputError("nothing to sweep: give --set PATH=START:STOP:STEP or a sweep: block in the scenario",
+                         scenario.path)
+    methods = tuple(methods) or block_methods or (scenario.settings.method,)
+    search = search or scenario.settings.search
+    if search not in SEARCHES:
+        raise InputError(f"--search: expected one of {', '.join(SEARCHES)}, got {search!r}")
+    plan = Plan(scenario, tuple(merged.values()), methods, search, tuple(shard))
+    if plan.points > MAX_POINTS:
+        raise InputError(f"the grid has {plan.points} points (at most {MAX_POINTS})", scenario.path)
+    if check:
+        for values in itertools.product(*[a.values for a in plan.axes]):
+            point_scenario(plan, values)
+    return plan
+
+
+def point_scenario(plan: Plan, values):
+    pairs = list(zip([a.path for a in plan.axes], values, strict=True))
+    try:
+        return scenario_mod.with_overrides(plan.scenario, pairs)
+    except InputError as exc:
+        at = ", ".join(f"{k}={v}" for k, v in pairs)
+        raise InputError(f"at sweep point {at}: {exc.message}", exc.file, exc.key, exc.line) from None
+
+
+# --------------------------------------------------------------------------------------------
+# computing rows
+
+def _cell(v) -> str:
+    if isinstance(v, float):
+        return repr(v)
+    return "" if v is None else " ".join(str(v).split("\n"))
+
+
+def compute(plan: Plan, task: Task) -> dict:
+    """One row: evaluate the point with the task's method. Solver failures become status ``error``."""
+    sc = point_scenario(plan, task.values)
+    rec = {"row": task.row, "point": task.point}
+    rec.update({a.path: v for a, v in zip(plan.axes, task.values, strict=True)})
+    rec["method"] = task.method
+    try:
+        res = api.evaluate(sc, task.method, plan.search)
+    except SolverError as exc:
+        rec.update({"robustness": None, "status": "error", "critical_direction": None, "critical_vector": None,
+                    "pattern": None, "lp_solves": None, "seconds": None, "note": str(exc)})
+    else:
+        value = res.minimax if res.status == "ok" else (float("inf") if res.status == "unbounded" else None)
+        vec = res.critical_vector
+        rec.update({
+            "robustness": value, "status": res.status, "critical_direction": res.critical_direction,
+            "critical_vector": None if vec is None else " ".join(f"{x:.6g}" for x in vec),
+            "pattern": res.pattern_words if res.critical_direction is not None else None,
+            "lp_solves": int(res.counts.get("lp_solves", 0)), "seconds": round(res.seconds, 6),
+            "note": "" if res.status != "no-equilibrium" else f"eq. (33) gives {output.fmt(res.minimax)}"})
+    rec.update({"scenario": plan.scenario.name, "sweep_id": plan.sweep_id, "rows_total": plan.rows_total})
+    return rec
+
+
+def csv_line(plan_header, rec) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([_cell("inf" if k == "robustness" and rec.get(k) == float("inf") else rec.get(k))
+                for k in plan_header])
+    return buf.getvalue()
+
+
+def json_line(rec) -> str:
+    """The row as strict JSON: robustness is null unless the status is ok."""
+    doc = dict(rec)
+    doc["format"] = FORMAT
+    if doc.get("status") != "ok":
+        doc["robustness"] = None
+    return json.dumps(doc, allow_nan=False) + "\n"
+
+
+_WORKER_PLAN = None
+
+
+def _init_worker(plan):
+    global _WORKER_PLAN
+    _WORKER_PLAN = plan
+
+
+def _work(task):
+    return compute(_WORKER_PLAN, task)
+
+
+def results(plan: Plan, tasks=None, jobs: int = 1):
+    """Yield computed rows in the order of ``tasks`` (default: the whole plan), with ``jobs`` processes."""
+    tasks = list(plan.tasks() if tasks is None else tasks)
+    if jobs <= 1 or len(tasks) <= 1:
+        for t in tasks:
+            yield compute(plan, t)
+        return
+    with multiprocessing.Pool(min(jobs, len(tasks)), initializer=_init_worker, initargs=(plan,)) as pool:
+        yield from pool.imap(_work, tasks, chunksize=1)
+
+
+# --------------------------------------------------------------------------------------------
+# files: streamed, resumable
+
+class _Sink:
+    """One output file (CSV or JSON lines) appended row by row; knows which rows it already has."""
+
+    def __init__(self, path, plan: Plan, kind: str, resume: bool):
+        self.path = Path(path)
+        self.plan = plan
+        self.kind = kind
+        self.lines = {}  # row -> text
+        self.in_order = True
+        if resume and self.path.exists():
+            self._load()
+            self.f = open(self.path, "a", encoding="utf-8", newline="")
+        else:
+            self.f = open(self.path, "w", encoding="utf-8", newline="")
+            if kind == "csv":
+                self.f.write(csv_line(plan.header, {k: k for k in plan.header}))
+                self.f.flush()
+
+    def _refuse(self, why):
+        raise InputError(f"cannot resume: {why}; write to a new file or drop --resume", str(self.path))
+
+    def _load(self):
+        text = self.path.read_text(encoding="utf-8")
+        if text and not text.endswith("\n"):  # a row cut off by an interruption
+            text = text[: text.rfind("\n") + 1]
+            with open(self.path, "r+", encoding="utf-8", newline="") as f:
+                f.truncate(len(text.encode("utf-8")))
+        if not text:
+            if self.kind == "csv":
+                self.path.write_text(csv_line(self.plan.header, {k: k for k in self.plan.header}), encoding="utf-8")
+            return
+        raw = text.splitlines(keepends=True)
+        want = self.plan.sweep_id
+        if self.kind == "csv":
+            header, rows = _parse_csv(text, str(self.path))
+            if header != self.plan.header:
+                self._refuse(f"its columns ({', '.join(header)}) are not this sweep's")
+            if len(rows) != len(raw) - 1:
+                self._refuse("a row spans several lines, so it was not written by a sweep")
+            recs = [(dict(zip(header, r, strict=True)), line) for r, line in zip(rows, raw[1:], strict=True)]
+        else:
+            recs = []
+            for i, line in enumerate(raw):
+                try:
+                    recs.append((json.loads(line), line))
+                except json.JSONDecodeError:
+                    raise InputError("not JSON lines", str(self.path), None, i + 1) from None
+        last = -1
+        for rec, line in recs:
+            if str(rec.get("sweep_id")) != want:
+                self._refuse(f"it holds rows of another sweep (scenario {rec.get('scenario')!r}, sweep_id "
+                             f"{rec.get('sweep_id')}; this one is {self.plan.scenario.name!r}, {want})")
+            try:
+                row = int(rec["row"])
+            except (KeyError, TypeError, ValueError):
+                self._refuse("a row has no row number")
+            self.in_order = self.in_order and row > last
+            last = max(last, row)
+            self.lines[row] = line
+
+    def add(self, row: int, rec: dict):
+        line = csv_line(self.plan.header, rec) if self.kind == "csv" else json_line(rec)
+        if self.lines and row < max(self.lines):
+            self.in_order = False
+        self.lines[row] = line
+        self.f.write(line)
+        self.f.flush()
+
+    def close(self, finished: bool):
+        self.f.close()
+        if finished and not self.in_order:
+            head = csv_line(self.plan.header, {k: k for k in self.plan.header}) if self.kind == "csv" else ""
+            output.write_text(self.path, head + "".join(self.lines[r] for r in sorted(self.lines)))
+
+
+@dataclass
+class Summary:
+    rows: int  # rows of this shard
+    computed: int
+    skipped: int  # already in the file (resume)
+    errors: int
+
+
+def run(plan: Plan, path, jsonl=None, jobs: int = 1, resume: bool = False, progress=None,
+        on_row=None) -> Summary:
+    """Compute the plan's rows into the CSV at ``path`` (and JSON lines at ``jsonl``).
+
+    ``progress(done, total)`` is called after each row, ``on_row(record)`` with each new row.
+    """
+    if jobs < 1:
+        raise InputError(f"--jobs must be at least 1, got {jobs}")
+    if jsonl is not None and str(jsonl) == "-":
+        raise InputError("--jsonl needs a file, not standard output")
+    if resume and str(path) == "-":
+        raise InputError("--resume needs an output file (-o PATH)")
+    sinks = []
+    try:
+        for p, kind in ((path, "csv"), (jsonl, "jsonl")):
+            if p and str(p) != "-":
+                if os.path.dirname(str(p)):
+                    os.makedirs(os.path.dirname(str(p)), exist_ok=True)
+                sinks.append(_Sink(p, plan, kind, resume))
+        tasks = list(plan.tasks())
+        todo = [t for t in tasks if any(t.row not in s.lines for s in sinks)] if sinks else tasks
+        if str(path) == "-":
+            sys.stdout.write(csv_line(plan.header, {k: k for k in plan.header}))
+            sys.stdout.flush()
+        skipped = len(tasks) - len(todo)
+        errors = 0
+        done = skipped
+        if progress:
+            progress(done, len(tasks))
+        for rec in results(plan, todo, jobs):
+            row = rec["row"]
+            for s in sinks:
+                if row not in s.lines:
+                    s.add(row, rec)
+            if str(path) == "-":
+                sys.stdout.write(csv_line(plan.header, rec))
+                sys.stdout.flush()
+            errors += rec["status"] == "error"
+            done += 1
+            if on_row:
+                on_row(rec)
+            if progress:
+                progress(done, len(tasks))
+    except BaseException:
+        for s in sinks:
+            s.close(False)
+        raise
+    for s in sinks:
+        s.close(True)
+    return Summary(len(tasks), len(todo), skipped, errors)
+
+
+# --------------------------------------------------------------------------------------------
+# reading and merging sweep files
+
+def _parse_csv(text, file):
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows:
+        raise InputError("empty file, not a sweep CSV", file)
+    header = rows[0]
+    missing = [c for c in ("row", "point", *RESULT_COLUMNS, *META_COLUMNS) if c not in header]
+    if missing:
+        raise InputError(f"not a sweep CSV (no column {missing[0]!r})", file, None, 1)
+    for i, r in enumerate(rows[1:]):
+        if len(r) != len(header):
+            raise InputError(f"row has {len(r)} fields, the header {len(header)}", file, None, i + 2)
+    return header, rows[1:]
+
+
+def read_table(path):
+    """A sweep CSV as (header, list of row dicts); InputError when it is not one."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("no such file", str(path)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read: {exc}", str(path)) from None
+    if text and not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]  # an interrupted last row
+    header, rows = _parse_csv(text, str(path))
+    out = []
+    for i, r in enumerate(rows):
+        rec = dict(zip(header, r, strict=True))
+        try:
+            rec["row"] = int(rec["row"])
+            rec["point"] = int(rec["point"])
+            rec["rows_total"] = int(rec["rows_total"])
+        except ValueError:
+            raise InputError("row, point and rows_total must be whole numbers", str(path), None, i + 2) from None
+        out.append(rec)
+    return header, out
+
+
+def parameter_columns(header) -> list:
+    """The swept parameters: the columns between ``point`` and ``method``."""
+    return header[header.index("point") + 1: header.index("method")]
+
+
+def merge(paths, out="-", partial: bool = False) -> int:
+    """Join shard CSVs of one sweep into one file in grid order; returns the number of rows.
+
+    Refuses files of different sweeps (scenario, grid, methods or search), conflicting duplicate
+    rows, and, unless ``partial``, missing rows.
+    """
+    if not paths:
+        raise InputError("merge needs at least one sweep CSV")
+    header0 = ident = None
+    rows = {}
+    origin = {}
+    for p in paths:
+        header, recs = read_table(p)
+        if header0 is None:
+            header0 = header
+        elif header != header0:
+            raise InputError(f"its columns differ from {paths[0]}'s: not shards of one sweep", str(p))
+        for rec in recs:
+            key = (rec["scenario"], rec["sweep_id"], rec["rows_total"])
+            if ident is None:
+                ident = key
+                origin_id = p
+            elif key != ident:
+                raise InputError(f"holds rows of another sweep (scenario {key[0]!r}, sweep_id {key[1]}) than "
+                                 f"{origin_id} (scenario {ident[0]!r}, sweep_id {ident[1]}): different scenarios "
+                                 "or settings", str(p))
+            r = rec["row"]
+            if r in rows:
+                a = {k: v for k, v in rows[r].items() if k != "seconds"}
+                b = {k: v for k, v in rec.items() if k != "seconds"}
+                if a != b:
+                    raise InputError(f"row {r} differs from the same row in {origin[r]}", str(p))
+                continue
+            rows[r] = rec
+            origin[r] = p
+    if ident is not None and not partial:
+        missing = [r for r in range(ident[2]) if r not in rows]
+        if missing:
+            shown = ", ".join(map(str, missing[:8])) + (" ..." if len(missing) > 8 else "")
+            raise InputError(f"{len(missing)} of {ident[2]} rows missing (rows {shown}); a shard is missing "
+                             "or unfinished (--partial merges anyway)")
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header0)
+    for r in sorted(rows):
+        w.writerow([rows[r][k] for k in header0])
+    output.write_text(out, buf.getvalue())
+    return len(rows)
+
