@@ -1,0 +1,161 @@
+"""Plots of sweep CSVs: robustness against the swept parameter, one line per method.
+
+matplotlib is an optional extra, imported only when a plot is drawn.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import os
+import tempfile
+from pathlib import Path
+
+from . import sweep as sweep_mod
+from .errors import InputError
+
+INSTALL_HINT = "plotting needs matplotlib: pip install 'robustness-cli[plot]'"
+
+LABELS = {
+    "friction": "friction coefficient [-]",
+    "object.pose.angle_deg": "tilt angle [deg]",
+    "object.mass": "object mass [kg]",
+}
+Y_LABEL = "robustness [N, R-norm]"
+METHOD_NAMES = {"paper": "paper (with static-friction constraints)",
+                "no-static-friction": "no static friction (reference [10])"}
+STYLES = {"paper": ("tab:blue", "o", "-"), "no-static-friction": ("tab:orange", "s", "--")}
+
+
+class MissingMatplotlib(InputError):
+    """matplotlib is not installed."""
+
+    def __init__(self):
+        super().__init__(INSTALL_HINT)
+
+    def __str__(self):
+        return INSTALL_HINT
+
+
+def axis_label(path: str) -> str:
+    if path in LABELS:
+        return LABELS[path]
+    leaf = path.rsplit(".", 1)[-1]
+    if leaf.endswith("_deg"):
+        return f"{path} [deg]"
+    if leaf == "friction":
+        return f"{path} (friction coefficient) [-]"
+    if leaf == "normal_force":
+        return f"{path} (commanded normal force) [N]"
+    return path
+
+
+def _import_pyplot():
+    try:
+        import matplotlib
+    except ImportError:
+        raise MissingMatplotlib() from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def series(path, x=None):
+    """Read a sweep CSV into (x column, {label: [(x, value, status), ...]}), in x order.
+
+    One series per method and per combination of the other varying parameters.
+    """
+    header, rows = sweep_mod.read_table(path)
+    params = sweep_mod.parameter_columns(header)
+    if not params:
+        raise InputError("the sweep has no parameter columns", str(path))
+    varying = [p for p in params if len({r[p] for r in rows}) > 1]
+    if x is None:
+        x = (varying or params)[0]
+    elif x not in params:
+        raise InputError(f"--x: no parameter {x!r} in the sweep (it has {', '.join(params)})", str(path))
+    others = [p for p in varying if p != x]
+    out = {}
+    for r in rows:
+        try:
+            xv = float(r[x])
+        except ValueError:
+            raise InputError(f"column {x!r} holds {r[x]!r}, not a number", str(path), None, r["row"] + 2) from None
+        label = r["method"] + "".join(f", {p}={r[p]}" for p in others)
+        value = math.inf if r["robustness"] == "inf" else (float(r["robustness"]) if r["robustness"] else None)
+        out.setdefault(label, []).append((xv, value, r["status"], r["method"]))
+    for pts in out.values():
+        pts.sort(key=lambda p: p[0])
+    if not rows:
+        raise InputError("the sweep has no rows", str(path))
+    return x, out
+
+
+def plot(csv_path, out_path, x=None, title=None, dpi=150) -> dict:
+    """Draw ``csv_path`` into ``out_path`` (format from its suffix). Returns counts for a message."""
+    xcol, data = series(csv_path, x)
+    plt = _import_pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
+    finite = [v for pts in data.values() for _, v, s, _ in pts if s == "ok" and v is not None]
+    top = max(finite) if finite else 1.0
+    top = top * 1.18 if top > 0 else 1.0
+    bottom = min(0.0, min(finite)) if finite else 0.0
+    n_unbounded = n_other = 0
+    for i, (label, pts) in enumerate(data.items()):
+        method = pts[0][3]
+        color, marker, ls = STYLES.get(method, (f"C{i + 2}", "o", "-"))
+        if len(data) > len(STYLES):
+            color = f"C{i}"
+        name = METHOD_NAMES.get(method, method) + label[len(method):]
+        xs = [p[0] for p in pts]
+        ys = [p[1] if p[2] == "ok" else math.nan for p in pts]
+        ax.plot(xs, ys, color=color, marker=marker, markersize=4, linestyle=ls, label=name)
+        ux = [p[0] for p in pts if p[2] == "unbounded"]
+        if ux:
+            n_unbounded += len(ux)
+            ax.plot(ux, [top] * len(ux), color=color, marker="^", markersize=7, linestyle="none",
+                    clip_on=False, label=f"{name}: unbounded (+inf)")
+        ox = [p[0] for p in pts if p[2] not in ("ok", "unbounded")]
+        if ox:
+            n_other += len(ox)
+            ax.plot(ox, [bottom] * len(ox), color=color, marker="x", markersize=7, linestyle="none",
+                    clip_on=False, label=f"{name}: no equilibrium / error")
+    ax.set_ylim(bottom, top)
+    if n_unbounded:
+        ax.axhline(top, color="0.6", linewidth=0.8, linestyle=":")
+        ax.annotate("▲ unbounded: resists any disturbance (+inf)", xy=(0.01, 0.985), xycoords="axes fraction",
+                    ha="left", va="top", fontsize=8, color="0.3")
+    ax.set_xlabel(axis_label(xcol))
+    ax.set_ylabel(Y_LABEL)
+    if title:
+        ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    _save(fig, out_path, dpi)
+    plt.close(fig)
+    return {"x": xcol, "series": len(data), "unbounded": n_unbounded, "other": n_other}
+
+
+def _save(fig, out_path, dpi):
+    """Save atomically: render to memory, then write a temporary file and rename."""
+    p = Path(out_path)
+    fmt = p.suffix.lstrip(".").lower() or "png"
+    buf = io.BytesIO()
+    try:
+        fig.savefig(buf, format=fmt, dpi=dpi)
+    except ValueError as exc:
+        raise InputError(f"cannot write this format: {exc}", str(out_path)) from None
+    folder = p.parent if str(p.parent) else Path(".")
+    folder.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(buf.getvalue())
+        os.replace(tmp, p)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
