@@ -77,5 +77,109 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet):
         click.echo(output.summary(result, sc), nl=False, err=to_stdout)
 
 
+
+@main.command()
+@click.argument("scenario", type=click.Path(dir_okay=False))
+@click.option("--set", "sets", multiple=True, metavar="PATH=START:STOP:STEP|V1,V2,...",
+              help="A swept parameter by its dotted path (repeatable for a grid; the first varies slowest). "
+                   "Adds to the scenario's sweep: block, replacing a parameter of the same path.")
+@click.option("--method", "methods", multiple=True, metavar="METHOD[,METHOD]",
+              help="paper, no-static-friction, or all (repeatable): one row per point and method.")
+@click.option("--search", type=click.Choice(SEARCHES), default=None, help="fast (default) or exhaustive.")
+@click.option("-o", "--output", "out", default="-", metavar="PATH", show_default=True,
+              help="The CSV, one row per point and method, each written as soon as it is done.")
+@click.option("--jsonl", metavar="PATH", help="Also write the rows as JSON lines.")
+@click.option("--resume", is_flag=True, help="Keep the rows already in the output files; compute the rest.")
+@click.option("-j", "--jobs", type=click.IntRange(min=0), default=1, show_default=True,
+              help="Processes (0: one per CPU); values do not depend on it.")
+@click.option("--shard", metavar="K/N", help="Compute only every N-th point, starting at the K-th.")
+@click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary line.")
+def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, quiet):
+    """Evaluate SCENARIO over a grid of parameter values into a tidy CSV."""
+    import os
+
+    from . import sweep as sweep_mod
+
+    sc = api.load_scenario(scenario)
+    axes = [sweep_mod.parse_axis(s) for s in sets]
+    plan = sweep_mod.make_plan(sc, axes, sweep_mod.parse_methods(methods), search,
+                               sweep_mod.parse_shard(shard) if shard else (1, 1))
+    jobs = jobs or os.cpu_count() or 1
+    rows = sum(1 for _ in plan.tasks())
+    bar = None
+    if not quiet and sys.stderr.isatty():
+        bar = click.progressbar(length=rows, label=f"{sc.name}", file=sys.stderr, show_pos=True, show_eta=True)
+        bar.__enter__()
+
+    def progress(done, total):
+        if bar is not None:
+            bar.update(done - bar.pos)
+
+    try:
+        summary = sweep_mod.run(plan, out, jsonl, jobs, resume, progress)
+    except KeyboardInterrupt:
+        if bar is not None:
+            bar.__exit__(None, None, None)
+        where = "" if out == "-" else f"; the finished rows are in {out}: run again with --resume to complete it"
+        click.echo(f"interrupted{where}", err=True)
+        sys.exit(130)
+    if bar is not None:
+        bar.__exit__(None, None, None)
+    if not quiet:
+        where = "standard output" if out == "-" else out
+        shard_text = f", shard {plan.shard[0]}/{plan.shard[1]}" if plan.shard != (1, 1) else ""
+        click.echo(f"{sc.name}: {summary.rows} rows of {plan.rows_total}{shard_text} ({summary.computed} computed, "
+                   f"{summary.skipped} already there, {summary.errors} solver errors) -> {where}", err=True)
+    if summary.errors:
+        sys.exit(1)
+
+
+@main.command()
+@click.argument("shards", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.option("-o", "--output", "out", default="-", metavar="PATH", show_default=True, help="The merged CSV.")
+@click.option("--partial", is_flag=True, help="Merge even when rows are missing.")
+def merge(shards, out, partial):
+    """Join the shard CSVs of one sweep into one CSV in grid order."""
+    from . import sweep as sweep_mod
+
+    n = sweep_mod.merge(list(shards), out, partial)
+    if out != "-":
+        click.echo(f"{n} rows from {len(shards)} files -> {out}", err=True)
+
+
+@main.command()
+@click.argument("csv_path", metavar="SWEEP.csv", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", "out", metavar="PATH", help="The figure (.png, .svg, .pdf); default SWEEP.png.")
+@click.option("--x", "x", metavar="PATH", help="The parameter on the horizontal axis (default the first swept).")
+@click.option("--title", help="A title above the plot.")
+def plot(csv_path, out, x, title):
+    """Draw robustness against the swept parameter, one line per method."""
+    from pathlib import Path
+
+    from . import plotting
+
+    out = out or str(Path(csv_path).with_suffix(".png"))
+    info = plotting.plot(csv_path, out, x, title)
+    click.echo(f"{info['series']} lines against {info['x']}"
+               + (f", {info['unbounded']} unbounded points at the top" if info["unbounded"] else "")
+               + f" -> {out}", err=True)
+
+
+@main.command()
+@click.argument("scenarios", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.option("--json", "json_path", metavar="PATH", help="Write the table as JSON ('-' for standard output).")
+@click.option("-q", "--quiet", is_flag=True, help="No table; only the exit status (and --json).")
+def check(scenarios, json_path, quiet):
+    """Evaluate each SCENARIO's expect: cases; exit 0 when all pass, 1 when any fails."""
+    from . import check as check_mod
+
+    results = check_mod.check_files(scenarios)
+    if json_path:
+        output.write_text(json_path, check_mod.to_json(results))
+    if not quiet:
+        click.echo(check_mod.table(results), nl=False, err=json_path == "-")
+    sys.exit(check_mod.exit_status(results))
+
+
 if __name__ == "__main__":
     main()
