@@ -17,6 +17,12 @@ contacts:
   - name: wall
     face: [[1, 1, 1], [1, -1, 1], [1, -1, -1], [1, 1, -1]]
     world_normal: [-1, 0, 0]
+# Fig. 6: robustness against the friction coefficient, both measures
+# (`robustness sweep scenarios/paper/corner.yaml`).
+sweep:
+  parameters:
+    friction: {start: 0, stop: 2, step: 0.1}
+  methods: [paper, no-static-friction]
 expect:
   - method: paper
     status: ok

@@ -29,5 +29,10 @@ contacts:
     touches: finger
     mode: force
     normal_force: 10
+# Fig. 9: robustness against the tilt angle (`robustness sweep scenarios/paper/tumbling.yaml`).
+sweep:
+  parameters:
+    object.pose.angle_deg: {start: 0, stop: 40, step: 2}
+  methods: [paper]
 expect:
   status: ok
