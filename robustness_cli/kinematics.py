@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import tolerances
+from . import arrangements, tolerances
 from .geometry import skew
 from .contact_model import ContactModel
 from .lp import INFEASIBLE, OPTIMAL, LinearProgram
@@ -68,6 +68,28 @@ class Enumeration:
     decided_by_conflict: int = 0
 
 
+def motion_forms(model: ContactModel):
+    """Rows n_i . u_i, t_i1 . u_i, t_i2 . u_i of eq. (20) as linear forms in (V, theta_dot).
+
+    Returns the (3M, 6 + L) matrix and, per contact, the columns of its finger's joints.
+    """
+    m = model.size
+    nth = sum(j.shape[1] for j in model.jacobian)
+    a = np.zeros((3 * m, 6 + nth))
+    theta_cols = []
+    col = 6
+    for i in range(m):
+        wt = np.hstack([np.eye(3), -skew(model.lever[i])])  # u = v + omega x r = v - r x omega
+        frame = np.vstack([model.normal[i], model.tangents[i]])  # rows n, t1, t2
+        a[3 * i: 3 * i + 3, :6] = frame @ wt
+        li = model.jacobian[i].shape[1]
+        if li:
+            a[3 * i: 3 * i + 3, col: col + li] = -frame @ model.jacobian[i]
+        theta_cols.append(np.arange(col, col + li))
+        col += li
+    return a, theta_cols
+
+
 class VirtualSliding:
     """The feasibility LP (28) as one HiGHS model; a pattern only changes row bounds.
 
@@ -79,21 +101,8 @@ class VirtualSliding:
         self.model = model
         self.use_caches = use_caches
         m = model.size
-        nth = sum(j.shape[1] for j in model.jacobian)
-        self.num_col = 6 + nth
-        a = np.zeros((3 * m, self.num_col))
-        self.theta_cols = []
-        col = 6
-        for i in range(m):
-            r = model.lever[i]
-            wt = np.hstack([np.eye(3), -skew(r)])  # u = v + omega x r = v - r x omega
-            frame = np.vstack([model.normal[i], model.tangents[i]])  # rows n, t1, t2
-            a[3 * i: 3 * i + 3, :6] = frame @ wt
-            li = model.jacobian[i].shape[1]
-            if li:
-                a[3 * i: 3 * i + 3, col: col + li] = -frame @ model.jacobian[i]
-            self.theta_cols.append(np.arange(col, col + li))
-            col += li
+        a, self.theta_cols = motion_forms(model)
+        self.num_col = a.shape[1]
         self.matrix = a
         self.lp = LinearProgram(np.zeros(self.num_col), a, np.full(3 * m, -INF), np.full(3 * m, INF),
                                 np.full(self.num_col, -INF), np.full(self.num_col, INF),
@@ -280,3 +289,80 @@ def maximal_patterns(feasible, eligible) -> list:
         if not extendable:
             out.append(p)
     return out
+
+
+def _vanishes(form, basis) -> bool:
+    scale = np.linalg.norm(form)
+    return scale <= tolerances.ZERO_LENGTH or np.linalg.norm(form @ basis) <= arrangements.RANK_TOL * scale
+
+
+def maximal_by_flats(model: ContactModel) -> Enumeration:
+    """The maximal feasible patterns, by linear algebra and no LP.
+
+    For a pattern P = (B, S) let L_B be the motions (V, theta_dot) with zero normal velocity at
+    every contact of B. P is maximal exactly when (i) B is every contact whose normal velocity
+    vanishes on L_B and whose two tangential velocities do not, (ii) S is the sign vector of an
+    open cell of the arrangement of B's tangential velocities in L_B, and (iii) no other contact
+    k whose tangential velocities do not vanish on L_B and ker n_k has a normal velocity taking
+    both signs on that cell (else k could join in virtual sliding). So: enumerate the flats L_B
+    as intersections of normal hyperplanes, then the cells of each (see arrangements.py).
+    """
+    forms, _ = motion_forms(model)
+    eligible = [int(i) for i in model.eligible]
+    normal = {i: forms[3 * i] for i in eligible}
+    tangent = {i: forms[3 * i + 1: 3 * i + 3] for i in eligible}
+    dim = forms.shape[1]
+
+    normals = np.array([normal[i] for i in eligible]).reshape(-1, dim)
+    normal_scale = np.maximum(np.linalg.norm(normals, axis=1), tolerances.ZERO_LENGTH)
+
+    def zero_set(basis):
+        small = np.linalg.norm(normals @ basis, axis=1) <= arrangements.RANK_TOL * normal_scale
+        return frozenset(eligible[j] for j in np.flatnonzero(small))
+
+    top = np.eye(dim)
+    flats = {zero_set(top): top}
+    queue = [zero_set(top)]
+    while queue:
+        z = queue.pop()
+        basis = flats[z]
+        for k in eligible:
+            if k in z:
+                continue
+            sub = basis @ arrangements.null_space((normal[k] @ basis)[None, :])
+            zk = zero_set(sub)
+            if zk not in flats:
+                flats[zk] = sub
+                queue.append(zk)
+
+    out = Enumeration([], [])
+    m = model.size
+    for z in sorted(flats, key=lambda s: (len(s), sorted(s))):
+        basis = flats[z]
+        slide = [i for i in sorted(z) if not any(_vanishes(t, basis) for t in tangent[i])]
+        if np.linalg.matrix_rank(np.array([normal[i] for i in slide]).reshape(-1, dim),
+                                 tol=None) != np.linalg.matrix_rank(np.array([normal[i] for i in z]).reshape(-1, dim)):
+            continue  # the flat is not L_B of its own sliding contacts
+        cut = []
+        for k in eligible:
+            if k in z:
+                continue
+            g = normal[k] @ basis
+            sub = basis @ arrangements.null_space(g[None, :])
+            if not any(_vanishes(t, sub) for t in tangent[k]):
+                cut.append(g)
+        tforms = np.array([tangent[i][j] @ basis for i in slide for j in (0, 1)]).reshape(-1, basis.shape[1])
+        cut = np.array(cut).reshape(-1, basis.shape[1])
+        for cell in arrangements.cells(tforms):
+            out.visited += 1
+            if arrangements.splits(cell, cut):
+                continue
+            pattern = [0] * m
+            for n, i in enumerate(slide):
+                pattern[i] = _CODE[(cell.signs[2 * n], cell.signs[2 * n + 1])]
+            out.maximal.append(tuple(pattern))
+    out.feasible = list(out.maximal)
+    return out
+
+
+_CODE = {v: k for k, v in QUADRANTS.items()}
