@@ -121,8 +121,8 @@ def finger_normal(body: Polyhedron, point, tolerance: float | None = None, need_
     on = np.flatnonzero(np.abs(body.signed_distances(p)) <= tol)
     if len(on) != 1:
         what = "an edge" if len(on) == 2 else "a vertex"
-        raise GeometryError(f"the point {_fmt(p)} lies on {what} of the object (faces "
-                            f"{', '.join(str(int(f)) for f in on)}): give its normal")
+        raise GeometryError(f"the point {_fmt(p)} lies on {what} of the object, between faces with outward "
+                            f"normals {', '.join(_fmt(body.normals[f]) for f in on)}: give its normal")
     return -body.normals[on[0]].copy()
 
 
