@@ -181,5 +181,32 @@ def check(scenarios, json_path, quiet):
     sys.exit(check_mod.exit_status(results))
 
 
+@main.command()
+@click.argument("scenario", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", "out", required=True, metavar="PNG", help="The image to write (.png, .svg, .pdf).")
+@click.option("--result", "result_path", metavar="RESULT.json",
+              help="A result of 'robustness run --json': also draw its critical disturbance.")
+@set_option
+@click.option("--view", default="22,-58", metavar="ELEV,AZIM", help="Camera elevation and azimuth in degrees.")
+def show(scenario, out, result_path, sets, view):
+    """Draw SCENARIO in 3-D: object, planes, contacts with normals and friction cones, fingers."""
+    from . import scene_plot
+
+    sc = api.load_scenario(scenario, overrides_from(sets))
+    try:
+        elev, azim = (float(v) for v in view.split(","))
+    except ValueError:
+        raise InputError(f"--view expects ELEV,AZIM in degrees, got {view!r}") from None
+    result = scene_plot.load_result(result_path) if result_path else None
+    try:
+        notes = scene_plot.render(sc, out, result, elev, azim)
+    except scene_plot.MissingMatplotlib as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(2)
+    for note in notes:
+        click.echo(f"note: {note}", err=True)
+    click.echo(f"{len(sc.contacts)} contacts -> {out}", err=True)
+
+
 if __name__ == "__main__":
     main()
