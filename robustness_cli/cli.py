@@ -20,8 +20,12 @@ def fail_input(exc: InputError):
     sys.exit(2)
 
 
-def overrides_from(values):
-    return [parse_override(v) for v in values]
+def overrides_from(values, file=None):
+    try:
+        return [parse_override(v) for v in values]
+    except InputError as exc:  # name the scenario file in the message too
+        exc.file = exc.file or file
+        raise
 
 
 class _Group(click.Group):
@@ -64,7 +68,7 @@ set_option = click.option("--set", "sets", multiple=True, metavar="PATH=VALUE",
 @click.option("-q", "--quiet", is_flag=True, help="No terminal summary.")
 def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet):
     """Evaluate one SCENARIO file."""
-    sc = api.load_scenario(scenario, overrides_from(sets))
+    sc = api.load_scenario(scenario, overrides_from(sets, scenario))
     if exhaustive:
         search = "exhaustive"
     result = api.evaluate(sc, method, search)
@@ -75,7 +79,6 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet):
         output.write_text(csv_path, output.to_csv(result))
     if not quiet:
         click.echo(output.summary(result, sc), nl=False, err=to_stdout)
-
 
 
 @main.command()

@@ -25,6 +25,7 @@ import itertools
 import json
 import multiprocessing
 import os
+import signal
 import sys
 from dataclasses import dataclass
 from decimal import Decimal, InvalidOperation
@@ -333,6 +334,7 @@ _WORKER_PLAN = None
 
 def _init_worker(plan):
     global _WORKER_PLAN
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops the pool
     _WORKER_PLAN = plan
 
 
