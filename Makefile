@@ -13,9 +13,9 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
-## demo: build the environment, install, run every paper scenario against the paper's values
+## demo: build the environment, install, check every paper scenario against the paper's values
 demo: venv
-	@for f in scenarios/paper/*.yaml; do $(BIN)/robustness run $$f || exit 1; done
+	$(BIN)/robustness check scenarios/paper/*.yaml
 
 ## test: the whole test suite
 test: venv
@@ -26,6 +26,20 @@ lint: venv
 
 bench: venv
 	$(BIN)/python benchmarks/bench.py
+
+## check: the regression suite, every paper scenario's expect: block
+check: venv
+	$(BIN)/robustness check scenarios/paper/*.yaml
+
+## figures: the paper's Fig. 6 and Fig. 9 curves, CSVs and PNGs in docs/ (JOBS processes)
+JOBS ?= 2
+figures: venv
+	$(BIN)/robustness sweep scenarios/paper/corner.yaml --jobs $(JOBS) -o docs/fig6-corner.csv
+	$(BIN)/robustness plot docs/fig6-corner.csv -o docs/fig6-corner.png \
+		--title "Fig. 6: cube on a corner, robustness against friction"
+	$(BIN)/robustness sweep scenarios/paper/tumbling.yaml --jobs $(JOBS) -o docs/fig9-tumbling.csv
+	$(BIN)/robustness plot docs/fig9-tumbling.csv -o docs/fig9-tumbling.png \
+		--title "Fig. 9: tumbling a cuboid, robustness against tilt angle"
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache
