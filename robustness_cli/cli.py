@@ -163,7 +163,7 @@ def plot(csv_path, out, x, title):
 
     out = out or str(Path(csv_path).with_suffix(".png"))
     info = plotting.plot(csv_path, out, x, title)
-    click.echo(f"{info['series']} lines against {info['x']}"
+    click.echo(f"{info['series']} line{'s' if info['series'] != 1 else ''} against {info['x']}"
                + (f", {info['unbounded']} unbounded points at the top" if info["unbounded"] else "")
                + f" -> {out}", err=True)
 
