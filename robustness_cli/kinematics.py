@@ -263,11 +263,31 @@ def enumerate_patterns(model: ContactModel, use_caches: bool = True) -> Enumerat
 
     dfs(0, np.zeros(vs.num_col))
     out.lp_solves = vs.lp_solves
-    out.maximal = maximal_patterns(out.feasible, eligible)
+    out.maximal = maximal_among(out.feasible, eligible)
     return out
 
 
-def maximal_patterns(feasible, eligible) -> list:
+_MEMO: dict = {}
+_MEMO_SIZE = 64
+
+
+def maximal_patterns(model: ContactModel) -> Enumeration:
+    """Maximal patterns of a model, remembered by its velocity forms.
+
+    The kinematics do not depend on friction or commanded forces, so a friction sweep or a
+    planner's loop enumerates each geometry once.
+    """
+    forms, _ = motion_forms(model)
+    key = (forms.tobytes(), forms.shape, model.sliding.tobytes())
+    if key not in _MEMO:
+        if len(_MEMO) >= _MEMO_SIZE:
+            _MEMO.pop(next(iter(_MEMO)))
+        _MEMO[key] = maximal_by_flats(model)
+    en = _MEMO[key]
+    return Enumeration(list(en.feasible), list(en.maximal), [], en.visited, 0)
+
+
+def maximal_among(feasible, eligible) -> list:
     """Feasible patterns that no feasible pattern extends by one more contact in virtual sliding.
 
     Every one-contact extension of a complete pattern is itself a complete pattern, so this is a

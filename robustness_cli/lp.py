@@ -34,6 +34,7 @@ class Solution:
     objective: float | None
     x: np.ndarray | None
     dual_ray: np.ndarray | None = None
+    row_dual: np.ndarray | None = None  # HiGHS's sign convention; see dual_bound()
 
 
 @contextlib.contextmanager
@@ -148,10 +149,11 @@ class LinearProgram:
                     status = self._resolve_unbounded_or_infeasible()
                 last = status
                 if status == HS.kOptimal:
-                    x = np.asarray(self._h.getSolution().col_value, dtype=float)
+                    sol = self._h.getSolution()
+                    x = np.asarray(sol.col_value, dtype=float)
                     objective = float(self._h.getInfo().objective_function_value)
                     if np.all(np.isfinite(x)) and np.isfinite(objective):
-                        return Solution(OPTIMAL, objective, x)
+                        return Solution(OPTIMAL, objective, x, None, np.asarray(sol.row_dual, dtype=float))
                 elif status == HS.kUnbounded:
                     return Solution(UNBOUNDED, None, None)
                 elif status == HS.kInfeasible:

@@ -13,6 +13,7 @@ LP with one relaxed pattern in which every contact not in actual sliding keeps i
 
 from __future__ import annotations
 
+import heapq
 import time
 from dataclasses import dataclass, field
 
@@ -20,10 +21,11 @@ import numpy as np
 
 from . import tolerances
 from .contact_model import ContactModel
-from .kinematics import QUADRANTS, describe, enumerate_patterns
+from .kinematics import QUADRANTS, describe, enumerate_patterns, maximal_patterns
 from .lp import INFEASIBLE, OPTIMAL, UNBOUNDED, LinearProgram
 
 INF = float("inf")
+FREE = -1  # pattern code of a contact whose whole friction cone is kept
 
 
 class ForceLP:
@@ -67,8 +69,11 @@ class ForceLP:
         col_lo = np.concatenate([np.zeros(nk), [-INF]])
         col_hi = np.full(nk + 1, INF)
         self.lp = LinearProgram(cost, a, lo, hi, col_lo, col_hi, maximize=True)
+        self.matrix = a
+        self.fixed_rhs = lo  # equilibrium and force rows are equalities; tangent rows get 0 bounds
+        self.tangent_rows = np.array(sorted(r + c for r in self.tangent_row.values() for c in (0, 1)), dtype=int)
         self.directions = model.disturbance_directions
-        self._pattern = "relaxed"
+        self._codes = {i: FREE for i in self.tangent_row}  # the model starts relaxed
         self._direction = None
         self._zeta_bounds = (-INF, INF)
 
@@ -77,27 +82,35 @@ class ForceLP:
         return self.lp.solves
 
     def set_pattern(self, pattern) -> None:
-        """Bounds of eqs. (29) and (30) for a pattern; None relaxes every cone (reference [10])."""
-        if pattern == self._pattern:
-            return
+        """Bounds of eqs. (29) and (30) for a pattern; None relaxes every cone (reference [10]).
+
+        A code FREE (-1) relaxes one contact's cone: a partial pattern, which bounds all of its
+        completions from above.
+        """
+        if pattern is None:
+            pattern = (FREE,) * self.model.size
         rows, lo, hi = [], [], []
         for i, r in self.tangent_row.items():
-            if pattern is None:
+            code = pattern[i]
+            if code == self._codes.get(i):
+                continue
+            self._codes[i] = code
+            if code == FREE:
                 b = ((-INF, INF), (-INF, INF))
-            elif pattern[i] == 0:
+            elif code == 0:
                 b = ((0.0, 0.0), (0.0, 0.0))
             else:
-                b = tuple((-INF, 0.0) if s > 0 else (0.0, INF) for s in QUADRANTS[pattern[i]])
+                b = tuple((-INF, 0.0) if s > 0 else (0.0, INF) for s in QUADRANTS[code])
             rows.extend([r, r + 1])
             lo.extend([b[0][0], b[1][0]])
             hi.extend([b[0][1], b[1][1]])
         if rows:
             self.lp.set_row_bounds(rows, lo, hi)
-        self._pattern = pattern
 
     def set_direction(self, i: int) -> None:
         if i != self._direction:
             self.lp.set_column(self.zeta, range(6), self.directions[i])
+            self.matrix[:6, self.zeta] = self.directions[i]
             self._direction = i
 
     def _set_zeta(self, lo, hi):
@@ -106,26 +119,65 @@ class ForceLP:
             self._zeta_bounds = (lo, hi)
 
     def solve(self, where: str, cap: float = INF):
-        """z_ij for the current pattern and direction: (value, x, capped).
+        """z_ij for the current pattern and direction: (value, x, capped, certificate).
 
         With a finite ``cap`` (zeta <= cap), ``capped`` is true when the value reaches it: the
         true value is then at least ``cap``. A capped LP that is infeasible only because every
-        feasible zeta lies above the cap is solved again without it.
+        feasible zeta lies above the cap is solved again without it. ``certificate`` is a dual
+        bound (see :meth:`certificate`) when the value is finite and below the cap.
         """
         self._set_zeta(-INF, cap)
         sol = self.lp.solve(where)
         if sol.status == INFEASIBLE and cap < INF:
             self._set_zeta(-INF, INF)
             sol = self.lp.solve(where)
-            if sol.status == OPTIMAL:
-                return sol.objective, sol.x, False
         if sol.status == OPTIMAL:
             if cap < INF and sol.objective >= cap - _slack(cap):
-                return cap, sol.x, True
-            return sol.objective, sol.x, False
+                return cap, sol.x, True, None
+            return sol.objective, sol.x, False, self.certificate(sol)
         if sol.status == UNBOUNDED:
-            return INF, None, False
-        return -INF, None, False
+            return INF, None, False, None
+        return -INF, None, False, None
+
+    def certificate(self, sol):
+        """A dual solution of LP (34) as a bound that holds for other patterns and directions.
+
+        For row multipliers y with zero reduced cost on zeta and non-positive ones on k, every
+        feasible point has zeta <= sum_r y_r b_r, with b_r the upper bound where y_r > 0 and the
+        lower where y_r < 0. The tangent rows' bounds are 0 or infinite, so the bound (the LP's
+        value) holds for every pattern whose tangent bounds are 0 wherever y needs them; for
+        another direction l the same y, divided by alpha = y_eq . R^(-1/2) l > 0, bounds it by
+        value / alpha. Returns (need, y_eq, value) or None when the duals do not check out.
+        """
+        if sol.row_dual is None:
+            return None
+        a = self.matrix
+        cost = np.zeros(a.shape[1])
+        cost[self.zeta] = 1.0
+        scale = max(1.0, float(np.max(np.abs(sol.row_dual))))
+        tol = 1e-7 * scale
+        for sign in (1.0, -1.0):
+            y = sign * sol.row_dual
+            y = np.where(np.abs(y) <= tolerances.RAY_SUPPORT * scale, 0.0, y)
+            red = cost - a.T @ y
+            if abs(red[self.zeta]) > tol or np.max(red[: self.zeta], initial=0.0) > tol:
+                continue
+            value = float(np.delete(y, self.tangent_rows) @ np.delete(self.fixed_rhs, self.tangent_rows))
+            if abs(value - sol.objective) > 1e-6 * max(1.0, abs(value)):
+                continue
+            return np.sign(y[self.tangent_rows]).astype(np.int8), y[:6].copy(), value
+        return None
+
+    def pattern_signs(self, patterns) -> np.ndarray:
+        """(P, tangent rows): 0 where a pattern fixes friction to zero, else s_ij (eq. 26)."""
+        out = np.zeros((len(patterns), len(self.tangent_rows)), dtype=np.int8)
+        order = {r: n for n, r in enumerate(self.tangent_rows)}
+        for j, p in enumerate(patterns):
+            for i, r in self.tangent_row.items():
+                if p[i]:
+                    s1, s2 = QUADRANTS[p[i]]
+                    out[j, order[r]], out[j, order[r + 1]] = s1, s2
+        return out
 
     def equilibrium(self, where: str):
         """Is there an equilibrium with no disturbance (zeta = 0) for the current pattern?"""
@@ -234,7 +286,7 @@ def _relaxed(model, search):
     cells = {}
     for i in range(n):
         lp.set_direction(i)
-        values[i], xs[i], _ = lp.solve(f"LP (34) without static-friction constraints, direction {i}")
+        values[i], xs[i], _, _ = lp.solve(f"LP (34) without static-friction constraints, direction {i}")
         cells[i] = value_text(values[i])
     eq, _ = lp.equilibrium("the equilibrium LP without static-friction constraints")
     crit = int(np.argmin(values))
@@ -267,7 +319,7 @@ def _exhaustive(model):
         cells = {}
         for i in range(n):
             lp.set_direction(i)
-            v, x, _ = lp.solve(f"LP (34) for pattern [{describe(model, p)}], direction {i}")
+            v, x, _, _ = lp.solve(f"LP (34) for pattern [{describe(model, p)}], direction {i}")
             values[j, i] = v
             solutions[(j, i)] = x
             cells[i] = value_text(v)
@@ -304,35 +356,181 @@ class _Admission:
                 req[j, i] = (0, 0) if p[i] == 0 else QUADRANTS[p[i]]
         self.req = req
 
-    def first(self, friction) -> int | None:
+    def holds(self, friction, among=None) -> np.ndarray:
+        """(patterns, contacts): does each contact's sign constraint hold at ``friction``?"""
         slack = tolerances.FRICTION_SIGN_SLACK * max(1.0, float(np.max(np.abs(friction))))
         zero = np.abs(friction) <= slack
         pos = friction <= slack
         neg = friction >= -slack
-        ok = np.where(self.req == 0, zero, np.where(self.req == 1, pos,
-                                                     np.where(self.req == -1, neg, True)))
-        hit = np.flatnonzero(ok.all(axis=(1, 2)))
-        return int(hit[0]) if len(hit) else None
+        req = self.req if among is None else self.req[among]
+        ok = np.where(req == 0, zero, np.where(req == 1, pos, np.where(req == -1, neg, True)))
+        return ok.all(axis=2)
+
+    def first(self, friction, among=None) -> int | None:
+        """The first pattern (of ``among``, default all) whose sign constraints hold."""
+        hit = np.flatnonzero(self.holds(friction, among).all(axis=1))
+        if not len(hit):
+            return None
+        return int(hit[0]) if among is None else int(among[hit[0]])
 
 
 def _friction_components(model, forces):
     return np.einsum("mkj,mj->mk", model.tangents, forces)
 
 
-def _fast(model):
-    """Eq. (33) with the same value as the exhaustive search and far fewer LPs.
+class _Certificates:
+    """Dual bounds from solved LPs (34), applied to every maximal pattern and direction."""
 
-    Only maximal patterns can attain the max in eq. (33) (a sub-pattern's force set lies in its
-    extension's). The relaxed LP of reference [10] bounds every pattern from above; when its
-    solution already satisfies a pattern's signs, that pattern attains the bound. Directions
-    run from the smallest bound up; zeta is capped at the smallest value known to be attained
-    so far, and a direction stops as soon as one pattern reaches the cap.
+    def __init__(self, signs):
+        self.signs = signs  # (P, R) from ForceLP.pattern_signs
+        self.eq = np.zeros((0, 6))
+        self.value = np.zeros(0)
+        self.covers = np.zeros((0, signs.shape[0]), dtype=bool)
+
+    def add(self, cert) -> None:
+        need, y_eq, value = cert
+        clash = (need[None, :] != 0) & (self.signs != 0) & (self.signs != need[None, :])
+        self.eq = np.vstack([self.eq, y_eq])
+        self.value = np.append(self.value, value)
+        self.covers = np.vstack([self.covers, ~clash.any(axis=1)])
+
+    def bounds(self, direction, last: bool = False) -> np.ndarray:
+        """Upper bound on z_ij for every pattern j along one disturbance direction R^(-1/2) l_i
+        (from the most recent certificate only, with ``last``)."""
+        rows = slice(-1, None) if last else slice(None)
+        eq, value, covers = self.eq[rows], self.value[rows], self.covers[rows]
+        if not len(value):
+            return np.full(self.signs.shape[0], INF)
+        alpha = eq @ direction
+        positive = alpha > 1e-9
+        per = np.full(len(value), INF)
+        per[positive] = value[positive] / alpha[positive]
+        return np.where(covers, per[:, None], INF).min(axis=0)
+
+
+class _DirectionSearch:
+    """max_j z_ij for one direction by branch and bound over groups of maximal patterns.
+
+    A group's relaxation keeps the codes its patterns share and frees the rest (FREE), so its
+    LP value bounds all of them. zeta is capped at Z: the search stops as soon as one pattern
+    reaches Z (the direction cannot lower the minimum); otherwise it returns the exact max.
+    Groups are split on the contact whose codes the relaxed solution violates most.
     """
-    en = enumerate_patterns(model, use_caches=True)
+
+    def __init__(self, model, lp, patterns, codes, certs, direction, z, upper, last_win, cells, admission):
+        self.model, self.lp, self.patterns, self.codes = model, lp, patterns, codes
+        self.admission = admission
+        self.certs, self.i, self.z, self.upper = certs, direction, z, upper
+        self.last_win, self.cells = last_win, cells
+        self.eligible = np.flatnonzero(~model.sliding)
+        self.best, self.best_j, self.best_x = -INF, None, None
+        self.bound = np.minimum(certs.bounds(lp.directions[direction]), upper)
+        self.solved = set()
+
+    def _done(self) -> bool:
+        return self.best >= self.z - _slack(self.z) if self.z < INF else self.best == INF
+
+    def _leaf(self, j):
+        if j in self.solved:
+            return
+        self.solved.add(j)
+        self.lp.set_pattern(self.patterns[j])
+        v, x, capped, cert = self.lp.solve(
+            f"LP (34) for pattern [{describe(self.model, self.patterns[j])}], direction {self.i}", cap=self.z)
+        self.cells[j][self.i] = value_text(v, capped)
+        if self.best_j is None or v > self.best:
+            self.best, self.best_j, self.best_x = v, j, x
+        self._learn(cert)
+
+    def _learn(self, cert):
+        if cert is not None:
+            self.certs.add(cert)
+            self.bound = np.minimum(self.bound, self.certs.bounds(self.lp.directions[self.i], last=True))
+
+    def _relax(self, group):
+        """LP value and solution of a group's relaxation (its shared codes, the rest FREE)."""
+        g = self.codes[group]
+        shared = np.where((g == g[0]).all(axis=0), g[0], FREE)
+        self.lp.set_pattern(tuple(int(c) for c in shared))
+        v, x, capped, cert = self.lp.solve(f"a relaxation of {len(group)} patterns, direction {self.i}", cap=self.z)
+        self._learn(cert)
+        return v, x
+
+    def _split(self, group, x):
+        """Split a group on one contact where its patterns differ."""
+        g = self.codes[group]
+        differ = [k for k in self.eligible if not (g[:, k] == g[0, k]).all()]
+        if x is not None:
+            phi = _friction_components(self.model, self.lp.contact_forces(x))
+            violated = (~self.admission.holds(phi, group)).sum(axis=0)
+            k = max(differ, key=lambda k: violated[k])
+        else:
+            k = max(differ, key=lambda k: len(set(g[:, k].tolist())))
+        parts = {}
+        for j in group:
+            parts.setdefault(int(self.codes[j, k]), []).append(j)
+        return list(parts.values())
+
+    def run(self):
+        # the most recent winner first: most directions end with this one LP
+        order = np.flatnonzero(self.bound > -INF)
+        if len(order):
+            self._leaf(int(order[np.argmax(self.last_win[order])]))
+        if self._done():
+            return self.best, self.best_j, self.best_x, True
+        heap = [(-self.upper, 0, list(range(len(self.patterns))))]
+        tick = 1
+        while heap:
+            neg, _, group = heapq.heappop(heap)
+            group = [j for j in group if self.bound[j] > self.best + _slack(self.best) and j not in self.solved] \
+                if self.best > -INF else [j for j in group if j not in self.solved]
+            if -neg <= self.best + _slack(self.best) or not group:
+                continue
+            if len(group) == 1:
+                self._leaf(group[0])
+                if self._done():
+                    return self.best, self.best_j, self.best_x, True
+                continue
+            v, x = self._relax(group)
+            if v <= self.best + _slack(self.best):
+                continue
+            if x is not None:
+                j = self.admission.first(_friction_components(self.model, self.lp.contact_forces(x)), group)
+                if j is not None:  # the relaxation's optimum is attained by pattern j
+                    self.best, self.best_j, self.best_x = v, j, x
+                    self.cells[j][self.i] = value_text(v, v >= self.z) + " (relaxation admitted)"
+                    if self._done():
+                        return self.best, self.best_j, self.best_x, True
+                    continue
+            for part in self._split(group, x):
+                heapq.heappush(heap, (-v, tick, part))
+                tick += 1
+        return self.best, self.best_j, self.best_x, self._done()
+
+
+def _fast(model):
+    """Eq. (33) with the value of the exhaustive search and a small fraction of its LPs.
+
+    - Only maximal patterns can attain the max in eq. (33): a sub-pattern's force set lies in
+      its extension's (zero friction meets any sign constraint). They come from the flats of
+      the velocity arrangement, without LPs (kinematics.maximal_by_flats).
+    - The relaxed LP of reference [10] bounds every pattern from above; the smallest of these
+      bounds over directions bounds z. When a relaxed optimum satisfies some pattern's signs,
+      that pattern attains it.
+    - Directions run from the smallest relaxed bound up. zeta is capped at Z, the smallest
+      value known to be attained; a direction stops as soon as one pattern reaches Z.
+    - Every solved LP leaves a dual bound that holds for all patterns whose tangent bounds it
+      uses, in every direction (scaled); patterns whose bound cannot beat the best value found
+      in a direction, or reach Z, are never solved there.
+    """
+    en = maximal_patterns(model)
     patterns = list(en.maximal)
     lp = ForceLP(model)
     n = len(model.directions)
+    dirs = lp.directions
     admission = _Admission(model, patterns)
+    certs = _Certificates(lp.pattern_signs(patterns))
+    codes = np.array(patterns, dtype=np.int8).reshape(len(patterns), model.size)
     cells = {j: {} for j in range(len(patterns))}
     relaxed_cells = {}
 
@@ -342,11 +540,12 @@ def _fast(model):
     ub_x = [None] * n
     for i in range(n):
         lp.set_direction(i)
-        ub[i], ub_x[i], _ = lp.solve(f"LP (34) without static-friction constraints, direction {i}")
+        ub[i], ub_x[i], _, _ = lp.solve(f"LP (34) without static-friction constraints, direction {i}")
         relaxed_cells[i] = value_text(ub[i])
     relaxed_eq, _ = lp.equilibrium("the equilibrium LP without static-friction constraints")
 
-    order = list(range(len(patterns)))  # most recent winners first
+    last_win = np.zeros(len(patterns))  # larger: won more recently
+    clock = 0.0
     values = np.full(n, -INF)
     exact = np.zeros(n, dtype=bool)
     witness = {}  # direction -> (pattern index, x)
@@ -367,37 +566,27 @@ def _fast(model):
                 values[i], exact[i] = ub[i], True
                 witness[i] = (j, ub_x[i])
                 cells[j][i] = value_text(ub[i]) + " (relaxed optimum admitted)"
-                if ub[i] < z:
-                    z, crit = ub[i], i
                 continue
         lp.set_direction(i)
-        best, best_j, best_x, reached = -INF, None, None, False
-        for pos, j in enumerate(order):
-            lp.set_pattern(patterns[j])
-            v, x, capped = lp.solve(f"LP (34) for pattern [{describe(model, patterns[j])}], direction {i}",
-                                    cap=z)
-            cells[j][i] = value_text(v, capped)
-            if v > best or best_j is None:
-                best, best_j, best_x = v, j, x
-            if capped or v >= z:
-                reached = True
-                order.insert(0, order.pop(pos))
-                break
+        search = _DirectionSearch(model, lp, patterns, codes, certs, i, z, ub[i], last_win, cells, admission)
+        best, best_j, best_x, reached = search.run()
+        clock += 1.0
+        if best_j is not None:
+            last_win[best_j] = clock
         values[i] = best
         witness[i] = (best_j, best_x)
         if reached:
             exact[i] = best >= ub[i] - _slack(ub[i]) if np.isfinite(ub[i]) else best == INF
             continue
         exact[i] = True
-        order.insert(0, order.pop(order.index(best_j)))
         if best < z:
             z, crit = best, i
 
-    # equilibrium with no disturbance: try the winners first
+    # equilibrium with no disturbance: try the recent winners first
     any_eq = False
     eq_of = {}
     if relaxed_eq:
-        for j in order:
+        for j in np.argsort(-last_win, kind="stable"):
             lp.set_pattern(patterns[j])
             eq_of[j], _ = lp.equilibrium(f"the equilibrium LP of pattern [{describe(model, patterns[j])}]")
             if eq_of[j]:
@@ -413,14 +602,8 @@ def _fast(model):
         pat = patterns[j] if j is not None else None
         forces = lp.contact_forces(x) if x is not None else None
     rows = [PatternRow(None, "relaxed", None, relaxed_eq, relaxed_cells, "upper bound for every pattern")]
-    maximal = set(patterns)
     for j, p in enumerate(patterns):
-        rows.append(PatternRow(p, "feasible", True, eq_of.get(j), cells[j]))
-    for p in en.feasible:
-        if p not in maximal:
-            rows.append(PatternRow(p, "feasible", False, None, {}, "not maximal: an extension dominates it"))
-    for p, depth in en.infeasible:
-        rows.append(PatternRow(p, "infeasible", None, None, {},
-                               f"kinematically infeasible after {depth} contacts; extensions skipped"))
+        rows.append(PatternRow(p, "feasible", True, eq_of.get(int(j)), cells[j],
+                               "" if cells[j] else "never needed: bounded by dual certificates"))
     return Result("paper", "fast", _status(minimax, any_eq), minimax,
                   crit if minimax < INF else None, pat, forces, values, exact, counts, 0.0, model, rows)
