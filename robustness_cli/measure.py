@@ -196,6 +196,13 @@ def _slack(v: float) -> float:
     return tolerances.VALUE_ATOL + tolerances.VALUE_RTOL * abs(v)
 
 
+def _beats(v: float, best: float) -> bool:
+    """v is larger than best by more than the value tolerance (anything beats -inf)."""
+    if best == -INF:
+        return v > -INF
+    return v > best + _slack(best)
+
+
 @dataclass
 class Result:
     """What one evaluation found; writers turn it into text, JSON and CSV."""
@@ -394,6 +401,18 @@ class _Certificates:
         self.value = np.append(self.value, value)
         self.covers = np.vstack([self.covers, ~clash.any(axis=1)])
 
+    def global_bounds(self, directions) -> np.ndarray:
+        """Upper bound on max_j z_ij for each of several directions, from the certificates
+        that cover every pattern (inf where none applies)."""
+        full = self.covers.all(axis=1) if len(self.value) else np.zeros(0, bool)
+        if not full.any():
+            return np.full(len(directions), INF)
+        alpha = self.eq[full] @ np.asarray(directions).T  # (C, N)
+        per = np.full(alpha.shape, INF)
+        pos = alpha > 1e-9
+        per[pos] = (self.value[full][:, None] * np.ones_like(alpha))[pos] / alpha[pos]
+        return per.min(axis=0)
+
     def bounds(self, direction, last: bool = False) -> np.ndarray:
         """Upper bound on z_ij for every pattern j along one disturbance direction R^(-1/2) l_i
         (from the most recent certificate only, with ``last``)."""
@@ -417,14 +436,15 @@ class _DirectionSearch:
     Groups are split on the contact whose codes the relaxed solution violates most.
     """
 
-    def __init__(self, model, lp, patterns, codes, certs, direction, z, upper, last_win, cells, admission):
+    def __init__(self, model, lp, patterns, codes, certs, direction, z, last_win, cells, admission,
+                 relaxed_cells):
         self.model, self.lp, self.patterns, self.codes = model, lp, patterns, codes
-        self.admission = admission
-        self.certs, self.i, self.z, self.upper = certs, direction, z, upper
+        self.admission, self.relaxed_cells = admission, relaxed_cells
+        self.certs, self.i, self.z, self.upper = certs, direction, z, INF
         self.last_win, self.cells = last_win, cells
         self.eligible = np.flatnonzero(~model.sliding)
         self.best, self.best_j, self.best_x = -INF, None, None
-        self.bound = np.minimum(certs.bounds(lp.directions[direction]), upper)
+        self.bound = certs.bounds(lp.directions[direction])
         self.solved = set()
 
     def _done(self) -> bool:
@@ -447,12 +467,13 @@ class _DirectionSearch:
             self.certs.add(cert)
             self.bound = np.minimum(self.bound, self.certs.bounds(self.lp.directions[self.i], last=True))
 
-    def _relax(self, group):
+    def _relax(self, group, cap=True):
         """LP value and solution of a group's relaxation (its shared codes, the rest FREE)."""
         g = self.codes[group]
         shared = np.where((g == g[0]).all(axis=0), g[0], FREE)
         self.lp.set_pattern(tuple(int(c) for c in shared))
-        v, x, capped, cert = self.lp.solve(f"a relaxation of {len(group)} patterns, direction {self.i}", cap=self.z)
+        v, x, capped, cert = self.lp.solve(f"a relaxation of {len(group)} patterns, direction {self.i}",
+                                           cap=self.z if cap else INF)
         self._learn(cert)
         return v, x
 
@@ -471,41 +492,64 @@ class _DirectionSearch:
             parts.setdefault(int(self.codes[j, k]), []).append(j)
         return list(parts.values())
 
-    def run(self):
-        # the most recent winner first: most directions end with this one LP
-        order = np.flatnonzero(self.bound > -INF)
-        if len(order):
-            self._leaf(int(order[np.argmax(self.last_win[order])]))
-        if self._done():
-            return self.best, self.best_j, self.best_x, True
-        heap = [(-self.upper, 0, list(range(len(self.patterns))))]
-        tick = 1
-        while heap:
+    def run(self, winner_first: bool = True):
+        """Returns (best value, its pattern, its solution, reached Z, upper bound, first try).
+
+        The first try is the most recent winner or the root relaxation (the codes all patterns
+        share, the rest relaxed, capped at Z, attained when a pattern admits its optimum);
+        ``first try`` says which of them ended the search alone ("winner", "root" or None).
+        """
+        everyone = list(range(len(self.patterns)))
+        if not everyone:
+            return -INF, None, None, False, -INF, None
+        winner = int(np.argmax(self.last_win)) if self.last_win.max() > 0 else None
+        if winner is not None and winner_first:
+            self._leaf(winner)
+            if self._done():
+                return self.best, self.best_j, self.best_x, True, self.upper, "winner"
+        heap = [(-INF, 0, everyone)]
+        tick = 0
+        first = None
+        while heap and not self._done():
             neg, _, group = heapq.heappop(heap)
-            group = [j for j in group if self.bound[j] > self.best + _slack(self.best) and j not in self.solved] \
-                if self.best > -INF else [j for j in group if j not in self.solved]
-            if -neg <= self.best + _slack(self.best) or not group:
+            if not _beats(-neg, self.best):
+                continue
+            group = [j for j in group if _beats(self.bound[j], self.best)]
+            group = [j for j in group if j not in self.solved]
+            if not group:
                 continue
             if len(group) == 1:
                 self._leaf(group[0])
-                if self._done():
-                    return self.best, self.best_j, self.best_x, True
+                if tick == 0:
+                    self.upper = self.best
                 continue
-            v, x = self._relax(group)
-            if v <= self.best + _slack(self.best):
-                continue
-            if x is not None:
-                j = self.admission.first(_friction_components(self.model, self.lp.contact_forces(x)), group)
+            # the root uncapped: its optimum, not a point at the cap, is the one patterns admit;
+            # when unbounded, a point at the cap still guides the split
+            v, x = self._relax(group, cap=tick > 0)
+            if x is None and v == INF and self.z < INF:
+                v, x = self._relax(group)
+            if tick == 0:
+                self.upper = v
+                self.relaxed_cells[self.i] = value_text(v, v >= self.z)
+            tick += 1
+            if _beats(v, self.best):
+                j = None
+                if x is not None:
+                    j = self.admission.first(_friction_components(self.model, self.lp.contact_forces(x)), group)
                 if j is not None:  # the relaxation's optimum is attained by pattern j
                     self.best, self.best_j, self.best_x = v, j, x
                     self.cells[j][self.i] = value_text(v, v >= self.z) + " (relaxation admitted)"
-                    if self._done():
-                        return self.best, self.best_j, self.best_x, True
-                    continue
-            for part in self._split(group, x):
-                heapq.heappush(heap, (-v, tick, part))
-                tick += 1
-        return self.best, self.best_j, self.best_x, self._done()
+                else:
+                    for part in self._split(group, x):
+                        heapq.heappush(heap, (-v, tick, part))
+                        tick += 1
+            if tick <= 2 and self._done():
+                first = "root"
+            elif tick <= 2 and winner is not None and not winner_first and winner not in self.solved:
+                self._leaf(winner)
+                if self._done():
+                    first = "winner"
+        return self.best, self.best_j, self.best_x, self._done(), self.upper, first
 
 
 def _fast(model):
@@ -514,94 +558,85 @@ def _fast(model):
     - Only maximal patterns can attain the max in eq. (33): a sub-pattern's force set lies in
       its extension's (zero friction meets any sign constraint). They come from the flats of
       the velocity arrangement, without LPs (kinematics.maximal_by_flats).
-    - The relaxed LP of reference [10] bounds every pattern from above; the smallest of these
-      bounds over directions bounds z. When a relaxed optimum satisfies some pattern's signs,
-      that pattern attains it.
-    - Directions run from the smallest relaxed bound up. zeta is capped at Z, the smallest
-      value known to be attained; a direction stops as soon as one pattern reaches Z.
+    - Z is the smallest value known to be attained by some direction. zeta is capped at Z, and
+      a direction stops as soon as one pattern reaches it: the most recent winner first, then a
+      branch and bound over groups of patterns (_DirectionSearch), whose root is the relaxed
+      LP of reference [10] with the codes every pattern shares.
     - Every solved LP leaves a dual bound that holds for all patterns whose tangent bounds it
-      uses, in every direction (scaled); patterns whose bound cannot beat the best value found
-      in a direction, or reach Z, are never solved there.
+      uses, in every direction (scaled).
+    - Once Z <= 0 and some pattern holds the object with no disturbance, every remaining
+      direction is at least 0 >= Z: the search ends.
     """
     en = maximal_patterns(model)
     patterns = list(en.maximal)
     lp = ForceLP(model)
     n = len(model.directions)
-    dirs = lp.directions
     admission = _Admission(model, patterns)
     certs = _Certificates(lp.pattern_signs(patterns))
     codes = np.array(patterns, dtype=np.int8).reshape(len(patterns), model.size)
     cells = {j: {} for j in range(len(patterns))}
     relaxed_cells = {}
 
-    # upper bounds: the relaxed LP per direction
+    # equilibrium with no disturbance
     lp.set_pattern(None)
-    ub = np.empty(n)
-    ub_x = [None] * n
-    for i in range(n):
-        lp.set_direction(i)
-        ub[i], ub_x[i], _, _ = lp.solve(f"LP (34) without static-friction constraints, direction {i}")
-        relaxed_cells[i] = value_text(ub[i])
     relaxed_eq, _ = lp.equilibrium("the equilibrium LP without static-friction constraints")
-
-    last_win = np.zeros(len(patterns))  # larger: won more recently
-    clock = 0.0
-    values = np.full(n, -INF)
-    exact = np.zeros(n, dtype=bool)
-    witness = {}  # direction -> (pattern index, x)
-    z = float(np.min(ub)) if n else INF
-    crit = int(np.argmin(ub)) if n else None
-
-    for i in np.argsort(ub, kind="stable"):
-        i = int(i)
-        if z == -INF:
-            break  # nothing can lower the minimum any more
-        if ub[i] == -INF or not patterns:
-            values[i], exact[i] = -INF, True
-            z, crit = -INF, i
-            continue
-        if ub_x[i] is not None:
-            j = admission.first(_friction_components(model, lp.contact_forces(ub_x[i])))
-            if j is not None:
-                values[i], exact[i] = ub[i], True
-                witness[i] = (j, ub_x[i])
-                cells[j][i] = value_text(ub[i]) + " (relaxed optimum admitted)"
-                continue
-        lp.set_direction(i)
-        search = _DirectionSearch(model, lp, patterns, codes, certs, i, z, ub[i], last_win, cells, admission)
-        best, best_j, best_x, reached = search.run()
-        clock += 1.0
-        if best_j is not None:
-            last_win[best_j] = clock
-        values[i] = best
-        witness[i] = (best_j, best_x)
-        if reached:
-            exact[i] = best >= ub[i] - _slack(ub[i]) if np.isfinite(ub[i]) else best == INF
-            continue
-        exact[i] = True
-        if best < z:
-            z, crit = best, i
-
-    # equilibrium with no disturbance: try the recent winners first
-    any_eq = False
     eq_of = {}
+    eq_pattern = None
     if relaxed_eq:
-        for j in np.argsort(-last_win, kind="stable"):
+        for j in range(len(patterns)):
             lp.set_pattern(patterns[j])
             eq_of[j], _ = lp.equilibrium(f"the equilibrium LP of pattern [{describe(model, patterns[j])}]")
             if eq_of[j]:
-                any_eq = True
+                eq_pattern = j
                 break
+
+    last_win = np.zeros(len(patterns))  # larger: won more recently
+    if eq_pattern is not None:
+        last_win[eq_pattern] = 0.5
+    values = np.full(n, -INF)
+    exact = np.zeros(n, dtype=bool)
+    witness = {}  # direction -> (pattern index, x)
+    z, crit = INF, None
+
+    def settled():  # no remaining direction can lower the minimum
+        return z == -INF or (z <= _slack(0.0) and eq_pattern is not None)
+
+    # directions in order of their smallest known upper bound (dual certificates that cover
+    # every pattern), so that Z falls early; ties in the order of the direction set
+    remaining = list(range(n))
+    tries = {"winner": 0, "root": 0}  # which first try ended a direction's search alone
+    while remaining and not settled():
+        ub_est = certs.global_bounds(lp.directions[remaining])
+        i = remaining.pop(int(np.argmin(ub_est)))
+        lp.set_direction(i)
+        search = _DirectionSearch(model, lp, patterns, codes, certs, i, z, last_win, cells, admission,
+                                  relaxed_cells)
+        best, best_j, best_x, reached, upper, first = search.run(tries["winner"] >= tries["root"])
+        if first:
+            tries[first] += 1
+        if best_j is not None:
+            last_win[best_j] = len(witness) + 1
+        values[i] = best
+        witness[i] = (best_j, best_x)
+        if reached and crit is not None:
+            exact[i] = best >= upper - _slack(upper) if np.isfinite(upper) else best == INF
+            continue
+        exact[i] = True
+        if crit is None or best < z:
+            z, crit = best, i
+
     counts = _enumeration_counts(en)
     counts["force_lp_solves"] = lp.solves
     counts["lp_solves"] = lp.solves + en.lp_solves
     minimax = z if n else INF
+    any_eq = eq_pattern is not None
     pat, forces = None, None
     if crit is not None and minimax < INF and crit in witness:
         j, x = witness[crit]
         pat = patterns[j] if j is not None else None
         forces = lp.contact_forces(x) if x is not None else None
-    rows = [PatternRow(None, "relaxed", None, relaxed_eq, relaxed_cells, "upper bound for every pattern")]
+    rows = [PatternRow(None, "relaxed", None, relaxed_eq, relaxed_cells,
+                       "upper bound: the codes every maximal pattern shares, the rest relaxed")]
     for j, p in enumerate(patterns):
         rows.append(PatternRow(p, "feasible", True, eq_of.get(int(j)), cells[j],
                                "" if cells[j] else "never needed: bounded by dual certificates"))
