@@ -437,8 +437,9 @@ class _DirectionSearch:
     """
 
     def __init__(self, model, lp, patterns, codes, certs, direction, z, last_win, cells, admission,
-                 relaxed_cells):
+                 relaxed_cells, winner_lp=None):
         self.model, self.lp, self.patterns, self.codes = model, lp, patterns, codes
+        self.winner_lp = winner_lp  # a second model that keeps the winner's pattern (cheap re-solves)
         self.admission, self.relaxed_cells = admission, relaxed_cells
         self.certs, self.i, self.z, self.upper = certs, direction, z, INF
         self.last_win, self.cells = last_win, cells
@@ -450,12 +451,14 @@ class _DirectionSearch:
     def _done(self) -> bool:
         return self.best >= self.z - _slack(self.z) if self.z < INF else self.best == INF
 
-    def _leaf(self, j):
+    def _leaf(self, j, lp=None):
         if j in self.solved:
             return
         self.solved.add(j)
-        self.lp.set_pattern(self.patterns[j])
-        v, x, capped, cert = self.lp.solve(
+        lp = lp or self.lp
+        lp.set_pattern(self.patterns[j])
+        lp.set_direction(self.i)
+        v, x, capped, cert = lp.solve(
             f"LP (34) for pattern [{describe(self.model, self.patterns[j])}], direction {self.i}", cap=self.z)
         self.cells[j][self.i] = value_text(v, capped)
         if self.best_j is None or v > self.best:
@@ -472,10 +475,11 @@ class _DirectionSearch:
         g = self.codes[group]
         shared = np.where((g == g[0]).all(axis=0), g[0], FREE)
         self.lp.set_pattern(tuple(int(c) for c in shared))
+        self.lp.set_direction(self.i)
         v, x, capped, cert = self.lp.solve(f"a relaxation of {len(group)} patterns, direction {self.i}",
                                            cap=self.z if cap else INF)
         self._learn(cert)
-        return v, x
+        return v, x, capped
 
     def _split(self, group, x):
         """Split a group on one contact where its patterns differ."""
@@ -504,7 +508,7 @@ class _DirectionSearch:
             return -INF, None, None, False, -INF, None
         winner = int(np.argmax(self.last_win)) if self.last_win.max() > 0 else None
         if winner is not None and winner_first:
-            self._leaf(winner)
+            self._leaf(winner, self.winner_lp)
             if self._done():
                 return self.best, self.best_j, self.best_x, True, self.upper, "winner"
         heap = [(-INF, 0, everyone)]
@@ -525,28 +529,32 @@ class _DirectionSearch:
                 continue
             # the root uncapped: its optimum, not a point at the cap, is the one patterns admit;
             # when unbounded, a point at the cap still guides the split
-            v, x = self._relax(group, cap=tick > 0)
+            v, x, capped = self._relax(group, cap=tick > 0)
+            bound = v  # what the relaxation proves about every pattern of the group
             if x is None and v == INF and self.z < INF:
-                v, x = self._relax(group)
+                v, x, capped = self._relax(group)
+            if capped:
+                bound = INF  # at the cap: the group's bound is not known, only that it reaches v
             if tick == 0:
-                self.upper = v
-                self.relaxed_cells[self.i] = value_text(v, v >= self.z)
+                self.upper = bound
+                self.relaxed_cells[self.i] = value_text(v, capped)
             tick += 1
             if _beats(v, self.best):
                 j = None
                 if x is not None:
                     j = self.admission.first(_friction_components(self.model, self.lp.contact_forces(x)), group)
-                if j is not None:  # the relaxation's optimum is attained by pattern j
+                if j is not None and not (capped and v < self.z):
+                    # the relaxation's optimum (or a point at Z) is attained by pattern j
                     self.best, self.best_j, self.best_x = v, j, x
-                    self.cells[j][self.i] = value_text(v, v >= self.z) + " (relaxation admitted)"
+                    self.cells[j][self.i] = value_text(v, capped) + " (relaxation admitted)"
                 else:
                     for part in self._split(group, x):
-                        heapq.heappush(heap, (-v, tick, part))
+                        heapq.heappush(heap, (-bound, tick, part))
                         tick += 1
             if tick <= 2 and self._done():
                 first = "root"
             elif tick <= 2 and winner is not None and not winner_first and winner not in self.solved:
-                self._leaf(winner)
+                self._leaf(winner, self.winner_lp)
                 if self._done():
                     first = "winner"
         return self.best, self.best_j, self.best_x, self._done(), self.upper, first
@@ -570,6 +578,7 @@ def _fast(model):
     en = maximal_patterns(model)
     patterns = list(en.maximal)
     lp = ForceLP(model)
+    winner_lp = ForceLP(model)
     n = len(model.directions)
     admission = _Admission(model, patterns)
     certs = _Certificates(lp.pattern_signs(patterns))
@@ -610,7 +619,7 @@ def _fast(model):
         i = remaining.pop(int(np.argmin(ub_est)))
         lp.set_direction(i)
         search = _DirectionSearch(model, lp, patterns, codes, certs, i, z, last_win, cells, admission,
-                                  relaxed_cells)
+                                  relaxed_cells, winner_lp)
         best, best_j, best_x, reached, upper, first = search.run(tries["winner"] >= tries["root"])
         if first:
             tries[first] += 1
@@ -626,8 +635,8 @@ def _fast(model):
             z, crit = best, i
 
     counts = _enumeration_counts(en)
-    counts["force_lp_solves"] = lp.solves
-    counts["lp_solves"] = lp.solves + en.lp_solves
+    counts["force_lp_solves"] = lp.solves + winner_lp.solves
+    counts["lp_solves"] = counts["force_lp_solves"] + en.lp_solves
     minimax = z if n else INF
     any_eq = eq_pattern is not None
     pat, forces = None, None
