@@ -427,6 +427,9 @@ class _Certificates:
         return np.where(covers, per[:, None], INF).min(axis=0)
 
 
+RECENT_WINNERS = 3  # patterns tried first in each direction, most recent winner first
+
+
 class _DirectionSearch:
     """max_j z_ij for one direction by branch and bound over groups of maximal patterns.
 
@@ -471,13 +474,16 @@ class _DirectionSearch:
             self.bound = np.minimum(self.bound, self.certs.bounds(self.lp.directions[self.i], last=True))
 
     def _relax(self, group, cap=True):
-        """LP value and solution of a group's relaxation (its shared codes, the rest FREE)."""
+        """LP value and solution of a group's relaxation (its shared codes, the rest FREE).
+
+        ``cap`` is True for Z, False for none, or a number."""
         g = self.codes[group]
         shared = np.where((g == g[0]).all(axis=0), g[0], FREE)
         self.lp.set_pattern(tuple(int(c) for c in shared))
         self.lp.set_direction(self.i)
+        limit = (self.z if cap else INF) if isinstance(cap, bool) else cap
         v, x, capped, cert = self.lp.solve(f"a relaxation of {len(group)} patterns, direction {self.i}",
-                                           cap=self.z if cap else INF)
+                                           cap=limit)
         self._learn(cert)
         return v, x, capped
 
@@ -506,11 +512,14 @@ class _DirectionSearch:
         everyone = list(range(len(self.patterns)))
         if not everyone:
             return -INF, None, None, False, -INF, None
-        winner = int(np.argmax(self.last_win)) if self.last_win.max() > 0 else None
-        if winner is not None and winner_first:
-            self._leaf(winner, self.winner_lp)
-            if self._done():
-                return self.best, self.best_j, self.best_x, True, self.upper, "winner"
+        recent = [int(j) for j in np.argsort(-self.last_win, kind="stable")[:RECENT_WINNERS]
+                  if self.last_win[j] > 0]
+        winner = recent[0] if recent else None
+        if winner_first:
+            for k, j in enumerate(recent):
+                self._leaf(j, self.winner_lp if k == 0 else None)
+                if self._done():
+                    return self.best, self.best_j, self.best_x, True, self.upper, "winner"
         heap = [(-INF, 0, everyone)]
         tick = 0
         first = None
