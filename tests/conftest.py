@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import subprocess
@@ -33,6 +34,16 @@ def paper_path(name: str) -> Path:
 def load_paper(name: str, overrides=()):
     """A paper scenario by its stem (``push-stationary``), through the real YAML reader."""
     return robustness_cli.load_scenario(paper_path(name), list(overrides))
+
+
+def paper_result(name: str, method: str | None = None, search: str | None = None, overrides=()):
+    """api.evaluate on a paper scenario, computed once per test session (the exhaustive runs are slow)."""
+    return _paper_result(name, method, search, tuple(overrides))
+
+
+@functools.cache
+def _paper_result(name, method, search, overrides):
+    return robustness_cli.evaluate(load_paper(name, overrides), method, search)
 
 
 def model_of(scenario):
