@@ -398,6 +398,9 @@ def _contacts(doc, data, rot, default_mu):
         if not isinstance(name, str) or not name.strip():
             doc.error(path + ["name"], "missing (every contact needs a name)" if name is None
                       else f"expected a name, got {_kind(name)}")
+        first = next((j for j, o in enumerate(items[:i]) if isinstance(o, dict) and o.get("name") == name), None)
+        if first is not None:  # written names address items (--set contacts.NAME...): unique too
+            doc.error(path + ["name"], f"duplicate contact name {name!r} (contacts[{first}] and contacts[{i}])")
         where = [k for k in ("position", "face", "line") if k in c]
         if len(where) != 1:
             doc.error(path, "needs exactly one of position, face (a polygon) or line (two end points)"
