@@ -42,8 +42,21 @@ def null_space(a, tol=RANK_TOL):
     return _orthonormal_rows(np.atleast_2d(a), tol)[1] if len(a) else np.eye(np.shape(a)[1])
 
 
-def cells(forms) -> list[Cell]:
-    """Open cells of the arrangement of the rows of ``forms`` (h, d), none of which is zero."""
+def complement(u) -> np.ndarray:
+    """Orthonormal basis (columns, d x (d-1)) of the hyperplane orthogonal to a nonzero vector,
+    by one Householder reflection."""
+    u = np.asarray(u, dtype=float)
+    u = u / np.linalg.norm(u)
+    v = u.copy()
+    v[0] += 1.0 if u[0] >= 0 else -1.0
+    h = np.eye(len(u)) - (2.0 / (v @ v)) * np.outer(v, v)
+    return h[:, 1:]
+
+
+def cells(forms, full_rank: bool = False) -> list[Cell]:
+    """Open cells of the arrangement of the rows of ``forms`` (h, d), none of which is zero.
+
+    ``full_rank`` promises that the forms span R^d (no rank computation is then needed)."""
     f = np.asarray(forms, dtype=float)
     h, d = f.shape
     if h == 0:
@@ -64,7 +77,7 @@ def cells(forms) -> list[Cell]:
             rep_of[i], sign_of[i] = len(reps), 1.0
             reps.append(u)
     g = np.array(reps)
-    basis, _ = _orthonormal_rows(g)
+    basis = np.eye(d) if full_rank else _orthonormal_rows(g)[0]
     ess = _essential_cells(g @ basis)
     out = []
     for signs, rays, interior in ess:
@@ -90,8 +103,8 @@ def _essential_cells(g):
             continue
         rays_seen.add(key)
         through = np.flatnonzero(zero)
-        perp = null_space(line[None, :])  # (r, r-1)
-        local = cells(g[through] @ perp)
+        perp = complement(line)  # (r, r-1)
+        local = cells(g[through] @ perp, full_rank=True)
         for sgn in (1.0, -1.0):
             ray = sgn * line
             outside = np.sign(vals * sgn)

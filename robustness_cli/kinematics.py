@@ -311,11 +311,6 @@ def maximal_among(feasible, eligible) -> list:
     return out
 
 
-def _vanishes(form, basis) -> bool:
-    scale = np.linalg.norm(form)
-    return scale <= tolerances.ZERO_LENGTH or np.linalg.norm(form @ basis) <= arrangements.RANK_TOL * scale
-
-
 def maximal_by_flats(model: ContactModel) -> Enumeration:
     """The maximal feasible patterns, by linear algebra and no LP.
 
@@ -328,58 +323,79 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
     as intersections of normal hyperplanes, then the cells of each (see arrangements.py).
     """
     forms, _ = motion_forms(model)
-    eligible = [int(i) for i in model.eligible]
-    normal = {i: forms[3 * i] for i in eligible}
-    tangent = {i: forms[3 * i + 1: 3 * i + 3] for i in eligible}
+    eligible = np.array([int(i) for i in model.eligible], dtype=int)
     dim = forms.shape[1]
+    normals = forms[3 * eligible].reshape(-1, dim)
+    t1 = forms[3 * eligible + 1].reshape(-1, dim)
+    t2 = forms[3 * eligible + 2].reshape(-1, dim)
+    tol = arrangements.RANK_TOL
 
-    normals = np.array([normal[i] for i in eligible]).reshape(-1, dim)
-    normal_scale = np.maximum(np.linalg.norm(normals, axis=1), tolerances.ZERO_LENGTH)
+    def scale(rows):
+        return np.maximum(np.linalg.norm(rows, axis=1), tolerances.ZERO_LENGTH)
 
-    def zero_set(basis):
-        small = np.linalg.norm(normals @ basis, axis=1) <= arrangements.RANK_TOL * normal_scale
-        return frozenset(eligible[j] for j in np.flatnonzero(small))
+    n_scale, t1_scale, t2_scale = scale(normals), scale(t1), scale(t2)
+
+    def alive(rows_on_flat, s):  # which forms do not vanish on a flat, given them restricted
+        return np.linalg.norm(rows_on_flat, axis=-1) > tol * s
+
+    def hyperplanes(basis, z):
+        """Groups of contacts outside z whose normal cuts the flat along the same hyperplane,
+        with that hyperplane's basis in flat coordinates."""
+        g = normals @ basis
+        groups = []
+        for k in range(len(eligible)):
+            if k in z:
+                continue
+            u = g[k] / np.linalg.norm(g[k])
+            for grp in groups:
+                if abs(abs(u @ grp[0]) - 1.0) <= tol:
+                    grp[2].append(k)
+                    break
+            else:
+                groups.append((u, arrangements.complement(u), [k]))
+        return g, groups
 
     top = np.eye(dim)
-    flats = {zero_set(top): top}
-    queue = [zero_set(top)]
+    z0 = frozenset(np.flatnonzero(~alive(normals, n_scale)).tolist())
+    flats = {z0: top}
+    queue = [z0]
+    cut_of = {}
     while queue:
         z = queue.pop()
         basis = flats[z]
-        for k in eligible:
-            if k in z:
-                continue
-            sub = basis @ arrangements.null_space((normal[k] @ basis)[None, :])
-            zk = zero_set(sub)
+        g, groups = hyperplanes(basis, z)
+        cuts = []
+        for u, h, members in groups:
+            zk = frozenset(np.flatnonzero(~alive(g @ h, n_scale)).tolist())
             if zk not in flats:
-                flats[zk] = sub
+                flats[zk] = basis @ h
                 queue.append(zk)
+            sub = basis @ h
+            for k in members:
+                if alive(t1[k] @ sub, t1_scale[k]) and alive(t2[k] @ sub, t2_scale[k]):
+                    cuts.append(g[k])
+        cut_of[z] = np.array(cuts) if cuts else np.zeros((0, basis.shape[1]))
 
     out = Enumeration([], [])
     m = model.size
     for z in sorted(flats, key=lambda s: (len(s), sorted(s))):
         basis = flats[z]
-        slide = [i for i in sorted(z) if not any(_vanishes(t, basis) for t in tangent[i])]
-        if np.linalg.matrix_rank(np.array([normal[i] for i in slide]).reshape(-1, dim),
-                                 tol=None) != np.linalg.matrix_rank(np.array([normal[i] for i in z]).reshape(-1, dim)):
+        zl = sorted(z)
+        ok = alive(t1[zl] @ basis, t1_scale[zl]) & alive(t2[zl] @ basis, t2_scale[zl])
+        slide = [k for k, good in zip(zl, ok) if good]
+        if len(slide) != len(zl) and np.linalg.matrix_rank(normals[slide].reshape(-1, dim)) \
+                != np.linalg.matrix_rank(normals[zl].reshape(-1, dim)):
             continue  # the flat is not L_B of its own sliding contacts
-        cut = []
-        for k in eligible:
-            if k in z:
-                continue
-            g = normal[k] @ basis
-            sub = basis @ arrangements.null_space(g[None, :])
-            if not any(_vanishes(t, sub) for t in tangent[k]):
-                cut.append(g)
-        tforms = np.array([tangent[i][j] @ basis for i in slide for j in (0, 1)]).reshape(-1, basis.shape[1])
-        cut = np.array(cut).reshape(-1, basis.shape[1])
+        tforms = np.empty((2 * len(slide), basis.shape[1]))
+        tforms[0::2] = t1[slide] @ basis
+        tforms[1::2] = t2[slide] @ basis
         for cell in arrangements.cells(tforms):
             out.visited += 1
-            if arrangements.splits(cell, cut):
+            if arrangements.splits(cell, cut_of[z]):
                 continue
             pattern = [0] * m
-            for n, i in enumerate(slide):
-                pattern[i] = _CODE[(cell.signs[2 * n], cell.signs[2 * n + 1])]
+            for n, k in enumerate(slide):
+                pattern[eligible[k]] = _CODE[(cell.signs[2 * n], cell.signs[2 * n + 1])]
             out.maximal.append(tuple(pattern))
     out.feasible = list(out.maximal)
     return out

@@ -643,6 +643,9 @@ def _fast(model):
         if crit is None or best < z:
             z, crit = best, i
 
+    if eq_pattern is not None:
+        for i in remaining:  # never searched: at least 0, the value of the equilibrium
+            values[i] = max(values[i], 0.0)
     counts = _enumeration_counts(en)
     counts["force_lp_solves"] = lp.solves + winner_lp.solves
     counts["lp_solves"] = counts["force_lp_solves"] + en.lp_solves

@@ -1,0 +1,216 @@
+"""Speed benchmark: the fast search against the exhaustive one and against the earlier measure.
+
+Prints one table per section and writes them all to benchmarks/results.md with the machine
+they ran on. Times are the best of a few repeats taken in turn, so that two programs compared
+in one run see the same machine; LP counts do not drift and are the figures to compare across
+machines. Speed is never asserted here: the tests assert equal values and LP counts.
+
+    python benchmarks/bench.py [--quick] [--timeout SECONDS] [--out benchmarks/results.md]
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(HERE))
+
+from scaling import box_scenario  # noqa: E402
+
+from robustness_cli import contact_model, kinematics, measure, scenario  # noqa: E402
+from robustness_cli.tolerances import values_equal  # noqa: E402
+
+PAPER = [
+    ("push-stationary (7a)", "push-stationary.yaml", []),
+    ("push-one-finger (7b)", "push-one-finger.yaml", []),
+    ("push-two-fingers (7c)", "push-two-fingers.yaml", []),
+    ("corner, friction 1.5 (Fig. 3)", "corner.yaml", [("friction", 1.5)]),
+    ("corner, friction 0.8", "corner.yaml", [("friction", 0.8)]),
+    ("tumbling, 20 deg (Fig. 8)", "tumbling.yaml", [("object.pose.angle_deg", 20)]),
+]
+
+
+def fmt(v):
+    if v == float("inf"):
+        return "inf"
+    if v == -float("inf"):
+        return "-inf"
+    return f"{v:.4f}"
+
+
+def model_of(path, overrides=()):
+    return contact_model.build(scenario.load(ROOT / "scenarios" / "paper" / path, list(overrides)))
+
+
+def timed(model, method, search, fresh_kinematics=True):
+    if fresh_kinematics:
+        kinematics._MEMO.clear()
+    t = time.perf_counter()
+    r = measure.evaluate(model, method, search)
+    return r, time.perf_counter() - t
+
+
+def best_of(model, runs, repeats):
+    """Best time of each (method, search) over ``repeats`` rounds taken in turn."""
+    best = {key: (None, float("inf")) for key in runs}
+    for _ in range(repeats):
+        for key in runs:
+            r, dt = timed(model, *key)
+            if dt < best[key][1]:
+                best[key] = (r, dt)
+    return best
+
+
+def _child(conn, path, overrides, data):
+    sc = scenario.validate(data) if data is not None else scenario.load(path, overrides)
+    m = contact_model.build(sc)
+    t = time.perf_counter()
+    r = measure.evaluate(m, "paper", "exhaustive")
+    conn.send((r.status, r.minimax, r.counts["lp_solves"], time.perf_counter() - t))
+
+
+def exhaustive_with_timeout(timeout, path=None, overrides=(), data=None):
+    """(status, value, LP solves, seconds) of the exhaustive search, or None after ``timeout``."""
+    parent, child = mp.Pipe(duplex=False)
+    p = mp.Process(target=_child, args=(child, path, list(overrides), data))
+    p.start()
+    got = parent.recv() if parent.poll(timeout) else None
+    p.terminate()
+    p.join()
+    return got
+
+
+def machine():
+    cpu = platform.processor() or "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import numpy
+
+    try:
+        load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        load = "unknown"
+    from importlib.metadata import version
+
+    hv = version("highspy")
+    return [
+        f"- date: {time.strftime('%Y-%m-%d %H:%M:%S %Z')}",
+        f"- machine: {platform.machine()}, {cpu}, {os.cpu_count()} cores, load average {load}",
+        f"- Python {platform.python_version()}, numpy {numpy.__version__}, highspy {hv}",
+    ]
+
+
+def table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="skip the exhaustive searches of the corner and the scaling table")
+    ap.add_argument("--timeout", type=float, default=600.0, help="seconds an exhaustive search may take")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--out", default=str(HERE / "results.md"))
+    args = ap.parse_args()
+    report = ["# Benchmark results", "", *machine(), ""]
+
+    def show(lines):
+        print("\n".join(lines), flush=True)
+        report.extend(lines)
+        report.append("")
+
+    # 1. the paper's scenarios: values, LP counts, times, ratios
+    rows = []
+    for label, path, overrides in PAPER:
+        m = model_of(path, overrides)
+        runs = [("no-static-friction", "fast"), ("paper", "fast")]
+        best = best_of(m, runs, args.repeats)
+        (old, t_old), (fast, t_fast) = best[runs[0]], best[runs[1]]
+        slow = args.quick and path == "corner.yaml"
+        if slow:
+            ex = None
+        else:
+            exr = exhaustive_with_timeout(args.timeout, ROOT / "scenarios" / "paper" / path, overrides)
+            ex = exr
+        if ex is None:
+            ex_cells = ["-", "not run" if slow else f"> {args.timeout:.0f} s", "-", "-", "-"]
+        else:
+            status, value, lps, secs = ex
+            same = status == fast.status and values_equal(value, fast.minimax)
+            ex_cells = [fmt(value), lps, f"{secs:.2f}", f"{lps / fast.counts['lp_solves']:.0f}",
+                        "yes" if same else "NO"]
+        rows.append([label, fmt(old.minimax), old.counts["lp_solves"], f"{t_old:.3f}",
+                     fmt(fast.minimax), fast.counts["lp_solves"], f"{t_fast:.3f}", f"{t_fast / t_old:.1f}",
+                     *ex_cells])
+    show(["## The paper's scenarios", "",
+          "Earlier measure of reference [10] (`no-static-friction`), the paper's measure with the fast "
+          "search, and with the exhaustive search of Section IV-B. Times in seconds, best of "
+          f"{args.repeats}, each including the enumeration of patterns.", "",
+          *table(["scenario", "[10] value", "[10] LPs", "[10] s", "fast value", "fast LPs", "fast s",
+                  "fast/[10] time", "exhaustive value", "exhaustive LPs", "exhaustive s",
+                  "exhaustive/fast LPs", "same value"], rows)])
+
+    # 2. the corner: one friction value, and a sweep of 21
+    m = model_of("corner.yaml", [("friction", 1.2)])
+    singles = sorted(timed(m, "paper", "fast")[1] for _ in range(5))
+    cmd = [sys.executable, "-m", "robustness_cli", "run", str(ROOT / "scenarios/paper/corner.yaml"),
+           "--set", "friction=1.2", "--quiet"]
+    t = time.perf_counter()
+    subprocess.run(cmd, check=True)
+    t_cmd = time.perf_counter() - t
+    sc = scenario.load(ROOT / "scenarios/paper/corner.yaml")
+    kinematics._MEMO.clear()
+    t = time.perf_counter()
+    lps = 0
+    for k in range(21):
+        r = measure.evaluate(contact_model.build(scenario.with_overrides(sc, [("friction", k / 10)])), "paper", "fast")
+        lps += r.counts["lp_solves"]
+    t_sweep = time.perf_counter() - t
+    show(["## The corner", "",
+          *table(["what", "seconds", "LP solves"],
+                 [["one friction value (1.2), evaluation, median of 5", f"{singles[2]:.3f}", r.counts["lp_solves"]],
+                  ["one friction value (1.2), the whole command (process start and imports included)",
+                   f"{t_cmd:.3f}", "-"],
+                  ["21 friction values 0, 0.1, ..., 2 in one process", f"{t_sweep:.3f}", lps]])])
+
+    # 3. scaling with the number of contacts
+    rows = []
+    for n in (5, 10, 15, 20, 30):
+        data = box_scenario(n)
+        sc = scenario.validate(data)
+        mm = contact_model.build(sc)
+        r, dt = timed(mm, "paper", "fast")
+        ex = None if args.quick else exhaustive_with_timeout(args.timeout, data=data)
+        if ex is None:
+            ex_cells = ["not run" if args.quick else f"> {args.timeout:.0f} s", "-", "-"]
+        else:
+            ex_cells = [ex[2], f"{ex[3]:.2f}", "yes" if values_equal(ex[1], r.minimax) else "NO"]
+        rows.append([n, r.counts["maximal_patterns"], r.counts["patterns_visited"], fmt(r.minimax),
+                     r.counts["lp_solves"], f"{dt:.2f}", *ex_cells])
+        print(rows[-1], flush=True)
+    show(["## Scaling with the number of contacts", "",
+          "A 2 x 2 x 2 cube on a floor against one or two walls, faces sampled by 2 x 2 (plus centroid) "
+          "or 3 x 3 grids, fingers in force mode; friction 0.8 (benchmarks/scaling.py).", "",
+          *table(["contacts", "maximal patterns", "cells examined", "value", "fast LPs", "fast s",
+                  "exhaustive LPs", "exhaustive s", "same value"], rows)])
+
+    Path(args.out).write_text("\n".join(report) + "\n")
+    print(f"written to {args.out}")
+
+
+if __name__ == "__main__":
+    main()
