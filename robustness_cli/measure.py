@@ -107,11 +107,14 @@ class ForceLP:
         if rows:
             self.lp.set_row_bounds(rows, lo, hi)
 
-    def set_direction(self, i: int) -> None:
-        if i != self._direction:
-            self.lp.set_column(self.zeta, range(6), self.directions[i])
-            self.matrix[:6, self.zeta] = self.directions[i]
-            self._direction = i
+    def set_direction(self, i) -> None:
+        """Disturbance direction R^(-1/2) l_i of the direction set, or any 6-vector given as such."""
+        key = i if isinstance(i, (int, np.integer)) else np.asarray(i, dtype=float).tobytes()
+        if key != self._direction:
+            d = self.directions[i] if isinstance(i, (int, np.integer)) else np.asarray(i, dtype=float)
+            self.lp.set_column(self.zeta, range(6), d)
+            self.matrix[:6, self.zeta] = d
+            self._direction = key
 
     def _set_zeta(self, lo, hi):
         if (lo, hi) != self._zeta_bounds:
@@ -444,11 +447,15 @@ class _DirectionSearch:
         self.model, self.lp, self.patterns, self.codes = model, lp, patterns, codes
         self.winner_lp = winner_lp  # a second model that keeps the winner's pattern (cheap re-solves)
         self.admission, self.relaxed_cells = admission, relaxed_cells
-        self.certs, self.i, self.z, self.upper = certs, direction, z, INF
+        # the disturbance direction: an index of the direction set, or a vector R^(-1/2) l
+        indexed = isinstance(direction, (int, np.integer))
+        self.d = direction if indexed else np.asarray(direction, dtype=float)
+        self.vector = lp.directions[direction] if indexed else self.d
+        self.certs, self.i, self.z, self.upper = certs, direction if indexed else "given", z, INF
         self.last_win, self.cells = last_win, cells
         self.eligible = np.flatnonzero(~model.sliding)
         self.best, self.best_j, self.best_x = -INF, None, None
-        self.bound = certs.bounds(lp.directions[direction])
+        self.bound = certs.bounds(self.vector)
         self.solved = set()
 
     def _done(self) -> bool:
@@ -460,7 +467,7 @@ class _DirectionSearch:
         self.solved.add(j)
         lp = lp or self.lp
         lp.set_pattern(self.patterns[j])
-        lp.set_direction(self.i)
+        lp.set_direction(self.d)
         v, x, capped, cert = lp.solve(
             f"LP (34) for pattern [{describe(self.model, self.patterns[j])}], direction {self.i}", cap=self.z)
         self.cells[j][self.i] = value_text(v, capped)
@@ -471,7 +478,7 @@ class _DirectionSearch:
     def _learn(self, cert):
         if cert is not None:
             self.certs.add(cert)
-            self.bound = np.minimum(self.bound, self.certs.bounds(self.lp.directions[self.i], last=True))
+            self.bound = np.minimum(self.bound, self.certs.bounds(self.vector, last=True))
 
     def _relax(self, group, cap=True):
         """LP value and solution of a group's relaxation (its shared codes, the rest FREE).
@@ -569,6 +576,69 @@ class _DirectionSearch:
         return self.best, self.best_j, self.best_x, self._done(), self.upper, first
 
 
+class PatternSearch:
+    """The maximal patterns of one model, and max over them of LP (34) along any direction.
+
+    Keeps what it learns between directions: the most recent winners, dual bounds, and which
+    first try tends to end a search. ``_fast`` takes eq. (33) over the direction set with it; a
+    local search on the sphere (refine.py) uses :meth:`along` for directions of its own.
+    """
+
+    def __init__(self, model: ContactModel):
+        self.model = model
+        self.enumeration = maximal_patterns(model)
+        self.patterns = list(self.enumeration.maximal)
+        self.lp = ForceLP(model)
+        self.winner_lp = ForceLP(model)  # keeps the winner's pattern: cheap re-solves
+        self.admission = _Admission(model, self.patterns)
+        self.certs = _Certificates(self.lp.pattern_signs(self.patterns))
+        self.codes = np.array(self.patterns, dtype=np.int8).reshape(len(self.patterns), model.size)
+        self.cells = {j: {} for j in range(len(self.patterns))}
+        self.relaxed_cells = {}
+        self.last_win = np.zeros(len(self.patterns))  # larger: won more recently
+        self.clock = 1.0
+        self.tries = {"winner": 0, "root": 0}  # which first try ended a search alone
+        # equilibrium with no disturbance
+        self.lp.set_pattern(None)
+        self.relaxed_equilibrium, _ = self.lp.equilibrium("the equilibrium LP without static-friction constraints")
+        self.equilibrium_of = {}
+        self.equilibrium_pattern = None
+        if self.relaxed_equilibrium:
+            for j, p in enumerate(self.patterns):
+                self.lp.set_pattern(p)
+                ok, _ = self.lp.equilibrium(f"the equilibrium LP of pattern [{describe(model, p)}]")
+                self.equilibrium_of[j] = ok
+                if ok:
+                    self.equilibrium_pattern = j
+                    self.last_win[j] = 0.5
+                    break
+
+    @property
+    def lp_solves(self) -> int:
+        return self.lp.solves + self.winner_lp.solves + self.enumeration.lp_solves
+
+    def direction(self, i, cap: float = INF):
+        """max_j z_ij along direction ``i`` (an index, or a vector R^(-1/2) l), stopping as soon
+        as a pattern reaches ``cap``. Returns (value, pattern index, solution, reached, upper)."""
+        search = _DirectionSearch(self.model, self.lp, self.patterns, self.codes, self.certs, i, cap,
+                                  self.last_win, self.cells if isinstance(i, (int, np.integer)) else
+                                  {j: {} for j in range(len(self.patterns))}, self.admission,
+                                  self.relaxed_cells if isinstance(i, (int, np.integer)) else {},
+                                  self.winner_lp)
+        best, best_j, best_x, reached, upper, first = search.run(self.tries["winner"] >= self.tries["root"])
+        if first:
+            self.tries[first] += 1
+        if best_j is not None:
+            self.clock += 1.0
+            self.last_win[best_j] = self.clock
+        return best, best_j, best_x, reached, upper
+
+    def along(self, l, cap: float = INF):
+        """The same along a unit 6-vector l of the sphere of eq. (35): direction R^(-1/2) l."""
+        d = np.linalg.solve(self.model.scaling_factor, np.asarray(l, dtype=float))
+        return self.direction(d, cap)
+
+
 def _fast(model):
     """Eq. (33) with the value of the exhaustive search and a small fraction of its LPs.
 
@@ -576,41 +646,17 @@ def _fast(model):
       its extension's (zero friction meets any sign constraint). They come from the flats of
       the velocity arrangement, without LPs (kinematics.maximal_by_flats).
     - Z is the smallest value known to be attained by some direction. zeta is capped at Z, and
-      a direction stops as soon as one pattern reaches it: the most recent winner first, then a
-      branch and bound over groups of patterns (_DirectionSearch), whose root is the relaxed
+      a direction stops as soon as one pattern reaches it: the most recent winners first, then
+      a branch and bound over groups of patterns (_DirectionSearch), whose root is the relaxed
       LP of reference [10] with the codes every pattern shares.
     - Every solved LP leaves a dual bound that holds for all patterns whose tangent bounds it
-      uses, in every direction (scaled).
+      uses, in every direction (scaled); directions are taken in the order of these bounds.
     - Once Z <= 0 and some pattern holds the object with no disturbance, every remaining
       direction is at least 0 >= Z: the search ends.
     """
-    en = maximal_patterns(model)
-    patterns = list(en.maximal)
-    lp = ForceLP(model)
-    winner_lp = ForceLP(model)
+    ps = PatternSearch(model)
     n = len(model.directions)
-    admission = _Admission(model, patterns)
-    certs = _Certificates(lp.pattern_signs(patterns))
-    codes = np.array(patterns, dtype=np.int8).reshape(len(patterns), model.size)
-    cells = {j: {} for j in range(len(patterns))}
-    relaxed_cells = {}
-
-    # equilibrium with no disturbance
-    lp.set_pattern(None)
-    relaxed_eq, _ = lp.equilibrium("the equilibrium LP without static-friction constraints")
-    eq_of = {}
-    eq_pattern = None
-    if relaxed_eq:
-        for j in range(len(patterns)):
-            lp.set_pattern(patterns[j])
-            eq_of[j], _ = lp.equilibrium(f"the equilibrium LP of pattern [{describe(model, patterns[j])}]")
-            if eq_of[j]:
-                eq_pattern = j
-                break
-
-    last_win = np.zeros(len(patterns))  # larger: won more recently
-    if eq_pattern is not None:
-        last_win[eq_pattern] = 0.5
+    eq_pattern = ps.equilibrium_pattern
     values = np.full(n, -INF)
     exact = np.zeros(n, dtype=bool)
     witness = {}  # direction -> (pattern index, x)
@@ -619,21 +665,11 @@ def _fast(model):
     def settled():  # no remaining direction can lower the minimum
         return z == -INF or (z <= _slack(0.0) and eq_pattern is not None)
 
-    # directions in order of their smallest known upper bound (dual certificates that cover
-    # every pattern), so that Z falls early; ties in the order of the direction set
     remaining = list(range(n))
-    tries = {"winner": 0, "root": 0}  # which first try ended a direction's search alone
     while remaining and not settled():
-        ub_est = certs.global_bounds(lp.directions[remaining])
-        i = remaining.pop(int(np.argmin(ub_est)))
-        lp.set_direction(i)
-        search = _DirectionSearch(model, lp, patterns, codes, certs, i, z, last_win, cells, admission,
-                                  relaxed_cells, winner_lp)
-        best, best_j, best_x, reached, upper, first = search.run(tries["winner"] >= tries["root"])
-        if first:
-            tries[first] += 1
-        if best_j is not None:
-            last_win[best_j] = len(witness) + 1
+        # the direction with the smallest bound from dual certificates that cover every pattern
+        i = remaining.pop(int(np.argmin(ps.certs.global_bounds(ps.lp.directions[remaining]))))
+        best, best_j, best_x, reached, upper = ps.direction(i, z)
         values[i] = best
         witness[i] = (best_j, best_x)
         if reached and crit is not None:
@@ -642,24 +678,24 @@ def _fast(model):
         exact[i] = True
         if crit is None or best < z:
             z, crit = best, i
-
     if eq_pattern is not None:
         for i in remaining:  # never searched: at least 0, the value of the equilibrium
             values[i] = max(values[i], 0.0)
+
+    en = ps.enumeration
     counts = _enumeration_counts(en)
-    counts["force_lp_solves"] = lp.solves + winner_lp.solves
-    counts["lp_solves"] = counts["force_lp_solves"] + en.lp_solves
+    counts["force_lp_solves"] = ps.lp.solves + ps.winner_lp.solves
+    counts["lp_solves"] = ps.lp_solves
     minimax = z if n else INF
-    any_eq = eq_pattern is not None
     pat, forces = None, None
     if crit is not None and minimax < INF and crit in witness:
         j, x = witness[crit]
-        pat = patterns[j] if j is not None else None
-        forces = lp.contact_forces(x) if x is not None else None
-    rows = [PatternRow(None, "relaxed", None, relaxed_eq, relaxed_cells,
+        pat = ps.patterns[j] if j is not None else None
+        forces = ps.lp.contact_forces(x) if x is not None else None
+    rows = [PatternRow(None, "relaxed", None, ps.relaxed_equilibrium, ps.relaxed_cells,
                        "upper bound: the codes every maximal pattern shares, the rest relaxed")]
-    for j, p in enumerate(patterns):
-        rows.append(PatternRow(p, "feasible", True, eq_of.get(int(j)), cells[j],
-                               "" if cells[j] else "never needed: bounded by dual certificates"))
-    return Result("paper", "fast", _status(minimax, any_eq), minimax,
+    for j, p in enumerate(ps.patterns):
+        rows.append(PatternRow(p, "feasible", True, ps.equilibrium_of.get(int(j)), ps.cells[j],
+                               "" if ps.cells[j] else "never needed: bounded by dual certificates"))
+    return Result("paper", "fast", _status(minimax, eq_pattern is not None), minimax,
                   crit if minimax < INF else None, pat, forces, values, exact, counts, 0.0, model, rows)
