@@ -66,19 +66,46 @@ set_option = click.option("--set", "sets", multiple=True, metavar="PATH=VALUE",
 @click.option("--json", "json_path", metavar="PATH", help="Write the result as JSON ('-' for standard output).")
 @click.option("--csv", "csv_path", metavar="PATH", help="Write per-pattern diagnostics as CSV ('-' for standard output).")
 @click.option("-q", "--quiet", is_flag=True, help="No terminal summary.")
-def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet):
+@click.option("--basis-sensitivity", "angles", metavar="DEG[,DEG...]",
+              help="Also evaluate with every tangent basis turned by each angle (settings.tangent_rotation_deg, "
+                   "absolute) and compare the values.")
+@click.option("--refine", "refine_on", is_flag=True,
+              help="Also search the sphere around the most critical directions for a lower value.")
+@click.option("--refine-budget", type=int, default=300, show_default=True,
+              help="Direction evaluations the --refine search may use.")
+@click.option("--refine-seed", type=int, default=0, show_default=True, help="Seed of the --refine search.")
+def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, angles, refine_on,
+        refine_budget, refine_seed):
     """Evaluate one SCENARIO file."""
+    from . import refine, sensitivity
+
     sc = api.load_scenario(scenario, overrides_from(sets, scenario))
     if exhaustive:
         search = "exhaustive"
+    try:
+        angles = sensitivity.parse_angles(angles) if angles is not None else None
+        refine.check_options(refine_budget)
+    except InputError as exc:
+        exc.file = scenario
+        raise
     result = api.evaluate(sc, method, search)
+    sens = sensitivity.basis_sensitivity(sc, angles, method, search, known=result) if angles else None
+    refined = refine.refine(result, refine_budget, seed=refine_seed) if refine_on else None
     to_stdout = "-" in (json_path, csv_path)
     if json_path:
-        output.write_text(json_path, output.dumps(output.to_json(result, sc)))
+        doc = output.to_json(result, sc)
+        if refined is not None:
+            doc["refined"] = refine.to_json(refined)
+        if sens is not None:
+            doc["basis_sensitivity"] = sensitivity.to_json(sens)
+        output.write_text(json_path, output.dumps(doc))
     if csv_path:
         output.write_text(csv_path, output.to_csv(result))
     if not quiet:
-        click.echo(output.summary(result, sc), nl=False, err=to_stdout)
+        click.echo(output.summary(result, sc) + (refine.summary(refined) if refined else "")
+                   + (sensitivity.summary(sens) if sens else ""), nl=False, err=to_stdout)
+    elif sens is not None and sens.warning:
+        click.echo(f"warning: {sens.warning}", err=True)
 
 
 @main.command()
