@@ -178,18 +178,20 @@ def merge(shards, out, partial):
 
 
 @main.command()
-@click.argument("csv_path", metavar="SWEEP.csv", type=click.Path(dir_okay=False))
+@click.argument("csv_paths", metavar="SWEEP.csv...", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @click.option("-o", "--output", "out", metavar="PATH", help="The figure (.png, .svg, .pdf); default SWEEP.png.")
 @click.option("--x", "x", metavar="PATH", help="The parameter on the horizontal axis (default the first swept).")
 @click.option("--title", help="A title above the plot.")
-def plot(csv_path, out, x, title):
-    """Draw robustness against the swept parameter, one line per method."""
+@click.option("--label", "labels", multiple=True, metavar="TEXT",
+              help="A name for each SWEEP.csv's lines, in order (repeatable; default the file names).")
+def plot(csv_paths, out, x, title, labels):
+    """Draw robustness against the swept parameter, one line per file and method."""
     from pathlib import Path
 
     from . import plotting
 
-    out = out or str(Path(csv_path).with_suffix(".png"))
-    info = plotting.plot(csv_path, out, x, title)
+    out = out or str(Path(csv_paths[0]).with_suffix(".png"))
+    info = plotting.plot(list(csv_paths), out, x, title, labels=labels)
     click.echo(f"{info['series']} line{'s' if info['series'] != 1 else ''} against {info['x']}"
                + (f", {info['unbounded']} unbounded points at the top" if info["unbounded"] else "")
                + f" -> {out}", err=True)

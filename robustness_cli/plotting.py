@@ -1,5 +1,8 @@
 """Plots of sweep CSVs: robustness against the swept parameter, one line per method.
 
+Several CSVs (for example the paper's model and a refined one) can share one figure: one line
+per file and method, each labelled by its file's label.
+
 matplotlib is an optional extra, imported only when a plot is drawn.
 """
 
@@ -25,6 +28,7 @@ Y_LABEL = "robustness [N, R-norm]"
 METHOD_NAMES = {"paper": "paper (with static-friction constraints)",
                 "no-static-friction": "no static friction (reference [10])"}
 STYLES = {"paper": ("tab:blue", "o", "-"), "no-static-friction": ("tab:orange", "s", "--")}
+FILE_MARKERS = ("o", "D", "s", "v", "P", "X")
 
 
 class MissingMatplotlib(InputError):
@@ -92,22 +96,58 @@ def series(path, x=None):
     return x, out
 
 
-def plot(csv_path, out_path, x=None, title=None, dpi=150) -> dict:
-    """Draw ``csv_path`` into ``out_path`` (format from its suffix). Returns counts for a message."""
-    xcol, data = series(csv_path, x)
+def combined(csv_paths, x=None, labels=None):
+    """Several sweep CSVs as one (x column, {label: points}); each file's lines are prefixed by
+    its label ("LABEL: method ..."), by default the file's name when there is more than one."""
+    paths = [csv_paths] if isinstance(csv_paths, (str, os.PathLike)) else list(csv_paths)
+    if not paths:
+        raise InputError("no sweep CSV to plot")
+    labels = list(labels or ())
+    if labels and len(labels) != len(paths):
+        raise InputError(f"--label: {len(labels)} label{'s' if len(labels) != 1 else ''} for "
+                         f"{len(paths)} file{'s' if len(paths) != 1 else ''}; give one per file or none")
+    if not labels:
+        labels = [None] if len(paths) == 1 else [Path(p).stem for p in paths]
+    if len(set(labels)) != len(labels):
+        raise InputError(f"--label: every file needs its own label, got {', '.join(map(str, labels))}")
+    xcol, out = None, {}
+    for path, label in zip(paths, labels, strict=True):
+        try:
+            xcol_here, data = series(path, x if x is not None else xcol)
+        except InputError as exc:
+            if xcol is not None and x is None and "no parameter" in exc.message:
+                raise InputError(f"has no parameter {xcol!r}, the horizontal axis of {paths[0]}", str(path)) from None
+            raise
+        xcol = xcol or xcol_here
+        for name, pts in data.items():
+            key = name if label is None else f"{label}: {name}"
+            out[key] = [(xv, v, st, m, label) for xv, v, st, m in pts]
+    return xcol, out
+
+
+def plot(csv_path, out_path, x=None, title=None, dpi=150, labels=None) -> dict:
+    """Draw one sweep CSV, or several (a list, one ``labels`` entry per file), into ``out_path``
+    (format from its suffix). Returns counts for a message."""
+    xcol, data = combined(csv_path, x, labels)
     plt = _import_pyplot()
+    files = list(dict.fromkeys(pts[0][4] for pts in data.values()))
     fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
-    finite = [v for pts in data.values() for _, v, s, _ in pts if s == "ok" and v is not None]
+    finite = [v for pts in data.values() for _, v, s, _, _ in pts if s == "ok" and v is not None]
     top = max(finite) if finite else 1.0
     top = top * 1.18 if top > 0 else 1.0
     bottom = min(0.0, min(finite)) if finite else 0.0
     n_unbounded = n_other = 0
     for i, (label, pts) in enumerate(data.items()):
-        method = pts[0][3]
+        method, file_label = pts[0][3], pts[0][4]
         color, marker, ls = STYLES.get(method, (f"C{i + 2}", "o", "-"))
-        if len(data) > len(STYLES):
+        if len(data) > len(STYLES) or len(files) > 1:
             color = f"C{i}"
-        name = METHOD_NAMES.get(method, method) + label[len(method):]
+        if len(files) > 1:  # one marker per file, so that two models of one method stay apart
+            marker = FILE_MARKERS[files.index(file_label) % len(FILE_MARKERS)]
+        rest = label if file_label is None else label[len(file_label) + 2:]
+        name = METHOD_NAMES.get(method, method) + rest[len(method):]
+        if file_label is not None:
+            name = f"{file_label}: {name}"
         xs = [p[0] for p in pts]
         ys = [p[1] if p[2] == "ok" else math.nan for p in pts]
         ax.plot(xs, ys, color=color, marker=marker, markersize=4, linestyle=ls, label=name)

@@ -72,3 +72,53 @@ def test_plot_of_a_file_that_is_not_a_sweep_exits_2(tmp_path):
 def test_unknown_x_parameter(tmp_path):
     with pytest.raises(InputError, match="no parameter 'mass'"):
         plotting.series(fake_sweep(tmp_path / "s.csv"), x="mass")
+
+
+def test_two_files_give_one_line_per_file_and_method(tmp_path):
+    a = fake_sweep(tmp_path / "paper.csv")
+    b = fake_sweep(tmp_path / "refined.csv")
+    x, data = plotting.combined([a, b], labels=["paper", "refined"])
+    assert x == "friction"
+    assert list(data) == ["paper: paper", "paper: no-static-friction", "refined: paper", "refined: no-static-friction"]
+    assert data["refined: paper"][0][:3] == (0.5, 4.9, "ok")
+    _, unnamed = plotting.combined([a, b])  # labels default to the file names
+    assert "refined: paper" in unnamed
+    _, single = plotting.combined(a)
+    assert list(single) == ["paper", "no-static-friction"]
+
+
+def test_label_count_must_match_the_files(tmp_path):
+    a = fake_sweep(tmp_path / "a.csv")
+    with pytest.raises(InputError, match="1 label for 2 files"):
+        plotting.combined([a, a], labels=["one"])
+    with pytest.raises(InputError, match="its own label"):
+        plotting.combined([a, a], labels=["same", "same"])
+
+
+def test_files_without_the_horizontal_parameter(tmp_path):
+    a = fake_sweep(tmp_path / "a.csv")
+    plan = sweep.make_plan(load_paper("tumbling"), [sweep.parse_axis("object.pose.angle_deg=0,10")], ("paper",),
+                           check=False)
+    lines = [sweep.csv_line(plan.header, {k: k for k in plan.header})]
+    for t in plan.tasks():
+        lines.append(sweep.csv_line(plan.header, {"row": t.row, "point": t.point, "object.pose.angle_deg": t.values[0],
+                                                  "method": "paper", "robustness": 1.0, "status": "ok",
+                                                  "scenario": "tumbling", "sweep_id": plan.sweep_id,
+                                                  "rows_total": plan.rows_total}))
+    b = tmp_path / "b.csv"
+    b.write_text("".join(lines))
+    with pytest.raises(InputError, match="has no parameter 'friction'"):
+        plotting.combined([a, b])
+
+
+def test_plot_of_two_models_on_one_figure(tmp_path):
+    pytest.importorskip("matplotlib")
+    a = fake_sweep(tmp_path / "paper.csv")
+    b = fake_sweep(tmp_path / "refined.csv")
+    out = tmp_path / "models.png"
+    res = run_cli("plot", a, b, "-o", out, "--label", "paper", "--label", "refined")
+    assert res.returncode == 0, res.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "4 lines against friction" in res.stderr
+    bad = run_cli("plot", a, b, "-o", out, "--label", "paper")
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "--label" in bad.stderr
