@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: venv demo test lint bench check figures clean
+.PHONY: venv demo test lint bench check figures figures-refined clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -40,6 +40,18 @@ figures: venv
 	$(BIN)/robustness sweep scenarios/paper/tumbling.yaml --jobs $(JOBS) -o docs/fig9-tumbling.csv
 	$(BIN)/robustness plot docs/fig9-tumbling.csv -o docs/fig9-tumbling.png \
 		--title "Fig. 9: tumbling a cuboid, robustness against tilt angle"
+
+## figures-refined: the corner and tumbling sweeps with settings.friction_model=refined, drawn
+## beside the paper's model (the CSVs of make figures) on one figure each, in docs/
+figures-refined: venv
+	$(BIN)/robustness sweep scenarios/paper/corner.yaml --method paper --set friction=0:2:0.1 \
+		--set settings.friction_model=refined --jobs $(JOBS) -o docs/fig6-corner-refined.csv
+	$(BIN)/robustness plot docs/fig6-corner.csv docs/fig6-corner-refined.csv --label paper --label refined \
+		-o docs/fig6-corner-models.png --title "Cube on a corner: the paper's friction model and the refined one"
+	$(BIN)/robustness sweep scenarios/paper/tumbling.yaml --method paper --set object.pose.angle_deg=0:40:2 \
+		--set settings.friction_model=refined --jobs $(JOBS) -o docs/fig9-tumbling-refined.csv
+	$(BIN)/robustness plot docs/fig9-tumbling.csv docs/fig9-tumbling-refined.csv --label paper --label refined \
+		-o docs/fig9-tumbling-models.png --title "Tumbling a cuboid: the paper's friction model and the refined one"
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache
