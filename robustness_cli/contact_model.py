@@ -20,7 +20,8 @@ class ContactModel:
     """Matrices of eqs. (2) to (17) and (23) to (24) for one scenario.
 
     Per contact i (M in all): ``lever[i]`` = p_i - centre of mass, ``normal[i]`` = n_i,
-    ``tangents[i]`` = [t_i1, t_i2], ``edges[i]`` = C_i as an (s_i, 3) array, ``sliding[i]`` = d_i,
+    ``tangents[i]`` = [t_i1, t_i2], ``lines[i]`` = the p sign lines of virtual sliding (t_i1, t_i2
+    when p = 2, the paper's eq. 26), ``edges[i]`` = C_i as an (s_i, 3) array, ``sliding[i]`` = d_i,
     ``force_mode[i]`` = a_i with ``commanded_force[i]`` = f_com_i, and ``jacobian[i]`` = J_i.
     """
 
@@ -28,6 +29,9 @@ class ContactModel:
     lever: np.ndarray  # (M, 3)
     normal: np.ndarray  # (M, 3)
     tangents: np.ndarray  # (M, 2, 3)
+    lines: np.ndarray  # (M, p, 3): cos(k pi / p) t1 + sin(k pi / p) t2, k = 0..p-1
+    sectors: tuple  # sign vectors (one per line) of the 2p sectors; pattern code c is sectors[c - 1]
+    non_penetration: bool  # contacts not in virtual sliding may separate but not penetrate
     edges: tuple  # M arrays (s_i, 3)
     sliding: np.ndarray  # (M,) bool, d_i
     force_mode: np.ndarray  # (M,) bool, a_i
@@ -43,6 +47,15 @@ class ContactModel:
         return len(self.names)
 
     @property
+    def line_count(self) -> int:
+        return self.lines.shape[1]
+
+    def signs(self, code: int) -> tuple:
+        """Sign of the virtual sliding velocity against each line for a pattern code (eq. 26);
+        all zero for code 0 (no virtual sliding)."""
+        return self.sectors[code - 1] if code else (0,) * self.line_count
+
+    @property
     def disturbance_directions(self) -> np.ndarray:
         """R^(-1/2) l_i of eq. (34), one per row: the R-norm of row i is |l_i|."""
         return np.linalg.solve(self.scaling_factor, self.directions.T).T
@@ -55,6 +68,23 @@ class ContactModel:
     def eligible(self) -> np.ndarray:
         """Indices of contacts not in actual sliding: the ones that may virtually slide."""
         return np.flatnonzero(~self.sliding)
+
+
+def sector_signs(p: int) -> tuple:
+    """Sign vectors of the 2p open sectors cut by p lines through the origin of a tangent plane,
+    at angles k pi / p from t1. For p = 2 the four quadrants (+,+), (+,-), (-,+), (-,-)."""
+    if p == 2:
+        return ((1, 1), (1, -1), (-1, 1), (-1, -1))
+    out = []
+    for c in range(2 * p):
+        th = np.pi / 2 + (c + 0.5) * np.pi / p  # sector midpoints; boundaries at pi/2 + k pi/p
+        out.append(tuple(int(np.sign(np.cos(th - k * np.pi / p))) for k in range(p)))
+    return tuple(out)
+
+
+def sliding_lines(t1, t2, p: int) -> np.ndarray:
+    ang = np.arange(p) * np.pi / p
+    return np.cos(ang)[:, None] * np.asarray(t1)[None, :] + np.sin(ang)[:, None] * np.asarray(t2)[None, :]
 
 
 def paper_directions() -> np.ndarray:
@@ -88,7 +118,8 @@ def build(scenario: Scenario) -> ContactModel:
     """Scenario -> contact model (eqs. 2 to 17)."""
     st = scenario.settings
     obj = scenario.object
-    names, lever, normal, tangents, edges = [], [], [], [], []
+    names, lever, normal, tangents, edges, lines = [], [], [], [], [], []
+    p = st.sliding_sectors
     sliding, force_mode, fcom, jac = [], [], [], []
     for c in scenario.contacts:
         n = c.normal / np.linalg.norm(c.normal)
@@ -97,6 +128,7 @@ def build(scenario: Scenario) -> ContactModel:
         lever.append(c.position - obj.center_of_mass)
         normal.append(n)
         tangents.append([t1, t2])
+        lines.append(sliding_lines(t1, t2, p))
         if c.sliding is not None:
             edges.append(geometry.kinetic_edge(n, c.sliding, c.friction)[None, :])
         else:
@@ -122,6 +154,9 @@ def build(scenario: Scenario) -> ContactModel:
         lever=np.array(lever),
         normal=np.array(normal),
         tangents=np.array(tangents),
+        lines=np.array(lines).reshape(len(names), p, 3),
+        sectors=sector_signs(p),
+        non_penetration=bool(st.non_penetration),
         edges=tuple(edges),
         sliding=np.array(sliding, dtype=bool),
         force_mode=np.array(force_mode, dtype=bool),

@@ -9,6 +9,11 @@ quadrant 1..4 for (s_i1, s_i2) = (+,+), (+,-), (-,+), (-,-) (eq. 26). Contacts i
     u_i = v + omega x r_i - J_i theta_dot_i   (= W_i^T V - J_i theta_dot_i).
 
 Eq. (28) is homogeneous, so it is solved as a feasibility LP.
+
+Two refinements beyond the paper, off by default: with ``sliding_sectors`` p > 2 the signs are
+taken against p lines at angles k pi / p from t1 (codes 1..2p, the sectors between them); with
+``non_penetration`` every contact not in virtual sliding has n_i . u_i >= 0 (it may separate
+from its support but not move into it).
 """
 
 from __future__ import annotations
@@ -26,32 +31,33 @@ QUADRANTS = {1: (1, 1), 2: (1, -1), 3: (-1, 1), 4: (-1, -1)}
 INF = float("inf")
 
 
-def signs(code: int) -> tuple[int, int]:
-    """(s_i1, s_i2) of a pattern code; (0, 0) when not in virtual sliding."""
-    return QUADRANTS.get(code, (0, 0))
+def _code_words(model, code) -> str:
+    if model is None or model.line_count == 2:
+        s1, s2 = QUADRANTS[code]
+        return f"{'+' if s1 > 0 else '-'}t1 {'+' if s2 > 0 else '-'}t2"
+    return f"sector {code} of {2 * model.line_count}"
 
 
 def describe(model: ContactModel, pattern) -> str:
     """A pattern in words: which contacts virtually slide, and in which sign quadrant."""
-    parts = []
-    for i, code in enumerate(pattern):
-        if code:
-            s1, s2 = signs(code)
-            parts.append(f"{model.names[i]} ({'+' if s1 > 0 else '-'}t1 {'+' if s2 > 0 else '-'}t2)")
+    parts = [f"{model.names[i]} ({_code_words(model, code)})" for i, code in enumerate(pattern) if code]
     if not parts:
         return "no virtual sliding"
     return "virtual sliding at " + ", ".join(parts)
 
 
-def pattern_text(pattern) -> str:
-    """Compact form for tables: one character per contact, 0 or the signs (e.g. '0 +- ++ 0')."""
+def pattern_text(pattern, model: ContactModel | None = None) -> str:
+    """Compact form for tables: one token per contact, 0 or the signs (e.g. '0 +- ++ 0'), or the
+    sector number (e.g. 's7') with more than two sign lines."""
     out = []
     for code in pattern:
-        if code:
-            s1, s2 = signs(code)
+        if not code:
+            out.append("0")
+        elif model is None or model.line_count == 2:
+            s1, s2 = QUADRANTS[code]
             out.append(("+" if s1 > 0 else "-") + ("+" if s2 > 0 else "-"))
         else:
-            out.append("0")
+            out.append(f"s{code}")
     return " ".join(out)
 
 
@@ -69,22 +75,24 @@ class Enumeration:
 
 
 def motion_forms(model: ContactModel):
-    """Rows n_i . u_i, t_i1 . u_i, t_i2 . u_i of eq. (20) as linear forms in (V, theta_dot).
+    """Rows n_i . u_i, then e_ik . u_i for the p sign lines (t_i1, t_i2 when p = 2) of eq. (20),
+    as linear forms in (V, theta_dot); 1 + p rows per contact.
 
-    Returns the (3M, 6 + L) matrix and, per contact, the columns of its finger's joints.
+    Returns the ((1 + p) M, 6 + L) matrix and, per contact, the columns of its finger's joints.
     """
     m = model.size
+    rs = 1 + model.line_count
     nth = sum(j.shape[1] for j in model.jacobian)
-    a = np.zeros((3 * m, 6 + nth))
+    a = np.zeros((rs * m, 6 + nth))
     theta_cols = []
     col = 6
     for i in range(m):
         wt = np.hstack([np.eye(3), -skew(model.lever[i])])  # u = v + omega x r = v - r x omega
-        frame = np.vstack([model.normal[i], model.tangents[i]])  # rows n, t1, t2
-        a[3 * i: 3 * i + 3, :6] = frame @ wt
+        frame = np.vstack([model.normal[i], model.lines[i]])  # rows n, e_1 .. e_p
+        a[rs * i: rs * i + rs, :6] = frame @ wt
         li = model.jacobian[i].shape[1]
         if li:
-            a[3 * i: 3 * i + 3, col: col + li] = -frame @ model.jacobian[i]
+            a[rs * i: rs * i + rs, col: col + li] = -frame @ model.jacobian[i]
         theta_cols.append(np.arange(col, col + li))
         col += li
     return a, theta_cols
@@ -101,71 +109,94 @@ class VirtualSliding:
         self.model = model
         self.use_caches = use_caches
         m = model.size
+        self.rs = 1 + model.line_count  # rows per contact
+        self._width = 1 + 2 * model.line_count  # literal bits per contact
         a, self.theta_cols = motion_forms(model)
         self.num_col = a.shape[1]
         self.matrix = a
-        self.lp = LinearProgram(np.zeros(self.num_col), a, np.full(3 * m, -INF), np.full(3 * m, INF),
+        lo = np.full(self.rs * m, -INF)
+        if model.non_penetration:
+            lo[:: self.rs] = 0.0
+        self.lp = LinearProgram(np.zeros(self.num_col), a, lo, np.full(self.rs * m, INF),
                                 np.full(self.num_col, -INF), np.full(self.num_col, INF),
                                 want_dual_ray=True)
         self._active = np.zeros(m, dtype=int)
         self.conflicts = {}  # contact index -> list of literal masks (int)
         self.lp_solves = 0
 
-    # -- literals: per contact 5 bits: normal, t1+, t1-, t2+, t2- ------------------------------
-    @staticmethod
-    def mask(pattern) -> int:
+    # -- literals: per contact 1 + 2p bits: in virtual sliding, then line k positive, negative --
+    def mask(self, pattern) -> int:
+        width = self._width
         out = 0
         for i, code in enumerate(pattern):
             if code:
-                s1, s2 = QUADRANTS[code]
-                out |= (1 | (2 if s1 > 0 else 4) | (8 if s2 > 0 else 16)) << (5 * i)
+                bits = 1
+                for k, sk in enumerate(self.model.signs(code)):
+                    bits |= 1 << (1 + 2 * k + (0 if sk > 0 else 1))
+                out |= bits << (width * i)
         return out
 
     def _bounds_for(self, i, code):
+        """Row bounds of contact i: normal, then the p lines."""
+        p = self.rs - 1
         if not code:
-            return [-INF, -INF, -INF], [INF, INF, INF]
-        s1, s2 = QUADRANTS[code]
-        lo = [0.0, 1.0 if s1 > 0 else -INF, 1.0 if s2 > 0 else -INF]
-        hi = [0.0, INF if s1 > 0 else -1.0, INF if s2 > 0 else -1.0]
-        return lo, hi
+            lo_n = 0.0 if self.model.non_penetration else -INF
+            return [lo_n] + [-INF] * p, [INF] * (p + 1)
+        sg = self.model.signs(code)
+        return [0.0] + [1.0 if s > 0 else -INF for s in sg], [0.0] + [INF if s > 0 else -1.0 for s in sg]
 
     def solve(self, pattern):
         """Solve LP (28) for a pattern; returns (feasible, witness or None)."""
         rows, lo, hi = [], [], []
+        rs = self.rs
         for i, code in enumerate(pattern):
             if code != self._active[i]:
                 lo_i, hi_i = self._bounds_for(i, code)
-                rows.extend([3 * i, 3 * i + 1, 3 * i + 2])
+                rows.extend(range(rs * i, rs * i + rs))
                 lo.extend(lo_i)
                 hi.extend(hi_i)
                 self._active[i] = code
         if rows:
             self.lp.set_row_bounds(rows, lo, hi)
         self.lp_solves += 1
-        sol = self.lp.solve(f"the kinematic LP (28) of pattern [{pattern_text(pattern)}]")
+        sol = self.lp.solve(f"the kinematic LP (28) of pattern [{pattern_text(pattern, self.model)}]")
         if sol.status == OPTIMAL:
             return True, sol.x
         if sol.status == INFEASIBLE:
-            if self.use_caches and sol.dual_ray is not None:
-                self._store_conflict(pattern, sol.dual_ray)
+            literals = self._certified(pattern, sol.dual_ray)
+            if literals is None:
+                # no verified Farkas certificate: warm starts can fail on thin cells; ask again cold
+                self.lp_solves += 1
+                sol = self.lp.solve(f"the kinematic LP (28) of pattern [{pattern_text(pattern, self.model)}]",
+                                    cold=True)
+                if sol.status == OPTIMAL:
+                    return True, sol.x
+                literals = self._certified(pattern, sol.dual_ray) if sol.status == INFEASIBLE else None
+            if self.use_caches and literals is not None:
+                for i in range(self.model.size):
+                    if (literals >> (self._width * i)) & ((1 << self._width) - 1):
+                        self.conflicts.setdefault(i, []).append(literals)
             return False, None
         # unbounded cannot happen with a zero objective; treat as feasible without a witness
         return True, None
 
-    def _store_conflict(self, pattern, ray):
-        """Keep the rows a verified Farkas certificate uses, as a literal mask."""
+    def _certified(self, pattern, ray):
+        """The literal mask of the rows a Farkas certificate uses, if it verifies; else None."""
+        if ray is None:
+            return None
         scale = np.max(np.abs(ray))
         if not scale > 0:
-            return
+            return None
+        rs = self.rs
         y = ray / scale
         support = np.flatnonzero(np.abs(y) > tolerances.RAY_SUPPORT)
         if np.max(np.abs(self.matrix[support].T @ y[support]), initial=0.0) > 1e-7:
-            return
+            return None
         lo_all, hi_all = [], []
         for r in support:
-            lo_i, hi_i = self._bounds_for(r // 3, pattern[r // 3])
-            lo_all.append(lo_i[r % 3])
-            hi_all.append(hi_i[r % 3])
+            lo_i, hi_i = self._bounds_for(r // rs, pattern[r // rs])
+            lo_all.append(lo_i[r % rs])
+            hi_all.append(hi_i[r % rs])
         for sign in (1.0, -1.0):
             ys = sign * y[support]
             total = 0.0
@@ -179,19 +210,22 @@ class VirtualSliding:
             if ok and total > 1e-7:
                 break
         else:
-            return
+            return None
+        width = self._width
         literals = 0
         for r in support:
-            i, kind = divmod(int(r), 3)
+            i, kind = divmod(int(r), rs)
             code = pattern[i]
             if not code:
-                return  # an inactive row cannot be in a certificate
-            s1, s2 = QUADRANTS[code]
-            bit = 1 if kind == 0 else ((2 if s1 > 0 else 4) if kind == 1 else (8 if s2 > 0 else 16))
-            literals |= bit << (5 * i)
-        contacts = {int(r) // 3 for r in support}
-        for i in contacts:
-            self.conflicts.setdefault(i, []).append(literals)
+                if kind == 0:
+                    continue  # non-penetration: holds in every pattern, on or off
+                return None  # a free row cannot be in a certificate
+            if kind == 0:
+                bit = 1
+            else:
+                bit = 1 << (1 + 2 * (kind - 1) + (0 if self.model.signs(code)[kind - 1] > 0 else 1))
+            literals |= bit << (width * i)
+        return literals
 
     def conflict_known(self, mask: int, contact: int) -> bool:
         for c in self.conflicts.get(contact, ()):
@@ -205,7 +239,7 @@ class VirtualSliding:
             return None
         m = self.model
         w = witness.copy()
-        rows = self.matrix[3 * contact: 3 * contact + 3]
+        rows = self.matrix[self.rs * contact: self.rs * contact + self.rs]
         cols = self.theta_cols[contact]
         u = rows @ w
         if len(cols):
@@ -217,8 +251,7 @@ class VirtualSliding:
         scale = max(np.max(np.abs(w[:6])), 1e-300)
         if abs(u[0]) > tolerances.NORMAL_SLACK * scale * (1.0 + np.linalg.norm(m.lever[contact])):
             return None
-        s1, s2 = QUADRANTS[code]
-        if s1 * u[1] < tolerances.SIGN_MARGIN * scale or s2 * u[2] < tolerances.SIGN_MARGIN * scale:
+        if np.any(np.array(m.signs(code)) * u[1:] < tolerances.SIGN_MARGIN * scale):
             return None
         return w
 
@@ -241,7 +274,7 @@ def enumerate_patterns(model: ContactModel, use_caches: bool = True) -> Enumerat
             out.feasible.append(tuple(pattern))
             return
         k = eligible[depth]
-        for code in (1, 2, 3, 4):
+        for code in range(1, len(model.sectors) + 1):
             pattern[k] = code
             out.visited += 1
             w = vs.witness_extends(witness, pattern, k, code) if use_caches else None
@@ -249,7 +282,7 @@ def enumerate_patterns(model: ContactModel, use_caches: bool = True) -> Enumerat
                 out.decided_by_witness += 1
                 dfs(depth + 1, w)
                 continue
-            if use_caches and vs.conflict_known(VirtualSliding.mask(pattern), k):
+            if use_caches and vs.conflict_known(vs.mask(pattern), k):
                 out.decided_by_conflict += 1
                 out.infeasible.append((tuple(pattern), depth + 1))
                 continue
@@ -263,7 +296,7 @@ def enumerate_patterns(model: ContactModel, use_caches: bool = True) -> Enumerat
 
     dfs(0, np.zeros(vs.num_col))
     out.lp_solves = vs.lp_solves
-    out.maximal = maximal_among(out.feasible, eligible)
+    out.maximal = maximal_among(out.feasible, eligible, len(model.sectors))
     return out
 
 
@@ -278,16 +311,19 @@ def maximal_patterns(model: ContactModel) -> Enumeration:
     planner's loop enumerates each geometry once.
     """
     forms, _ = motion_forms(model)
-    key = (forms.tobytes(), forms.shape, model.sliding.tobytes())
-    if key not in _MEMO:
-        if len(_MEMO) >= _MEMO_SIZE:
-            _MEMO.pop(next(iter(_MEMO)))
-        _MEMO[key] = maximal_by_flats(model)
-    en = _MEMO[key]
-    return Enumeration(list(en.feasible), list(en.maximal), [], en.visited, 0)
+    key = (forms.tobytes(), forms.shape, model.sliding.tobytes(), model.non_penetration)
+    if key in _MEMO:
+        en = _MEMO[key]
+        return Enumeration(list(en.feasible), list(en.maximal), [], en.visited, 0)
+    if len(_MEMO) >= _MEMO_SIZE:
+        _MEMO.pop(next(iter(_MEMO)))
+    # non-penetration adds inequalities the flats do not see: search, with caches
+    en = enumerate_patterns(model, True) if model.non_penetration else maximal_by_flats(model)
+    _MEMO[key] = en
+    return Enumeration(list(en.feasible), list(en.maximal), [], en.visited, en.lp_solves)
 
 
-def maximal_among(feasible, eligible) -> list:
+def maximal_among(feasible, eligible, codes: int = 4) -> list:
     """Feasible patterns that no feasible pattern extends by one more contact in virtual sliding.
 
     Every one-contact extension of a complete pattern is itself a complete pattern, so this is a
@@ -299,7 +335,7 @@ def maximal_among(feasible, eligible) -> list:
         extendable = False
         for k in eligible:
             if p[k] == 0:
-                for code in (1, 2, 3, 4):
+                for code in range(1, codes + 1):
                     q = p[:k] + (code,) + p[k + 1:]
                     if q in known:
                         extendable = True
@@ -325,15 +361,24 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
     forms, _ = motion_forms(model)
     eligible = np.array([int(i) for i in model.eligible], dtype=int)
     dim = forms.shape[1]
-    normals = forms[3 * eligible].reshape(-1, dim)
-    t1 = forms[3 * eligible + 1].reshape(-1, dim)
-    t2 = forms[3 * eligible + 2].reshape(-1, dim)
+    rs = 1 + model.line_count
+    p = model.line_count
+    normals = forms[rs * eligible].reshape(-1, dim)
+    lines = [forms[rs * eligible + 1 + k].reshape(-1, dim) for k in range(p)]
+    code_of = {sg: c + 1 for c, sg in enumerate(model.sectors)}
     tol = arrangements.RANK_TOL
 
     def scale(rows):
         return np.maximum(np.linalg.norm(rows, axis=1), tolerances.ZERO_LENGTH)
 
-    n_scale, t1_scale, t2_scale = scale(normals), scale(t1), scale(t2)
+    n_scale = scale(normals)
+    line_scale = [scale(e) for e in lines]
+
+    def all_lines_alive(ks, sub):  # contacts ks whose p line velocities all survive on a flat
+        ok = np.ones(len(ks), dtype=bool)
+        for e, sc in zip(lines, line_scale):
+            ok &= alive(e[ks] @ sub, sc[ks])
+        return ok
 
     def alive(rows_on_flat, s):  # which forms do not vanish on a flat, given them restricted
         return np.linalg.norm(rows_on_flat, axis=-1) > tol * s
@@ -371,8 +416,8 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
                 flats[zk] = basis @ h
                 queue.append(zk)
             sub = basis @ h
-            for k in members:
-                if alive(t1[k] @ sub, t1_scale[k]) and alive(t2[k] @ sub, t2_scale[k]):
+            for k, ok in zip(members, all_lines_alive(members, sub)):
+                if ok:
                     cuts.append(g[k])
         cut_of[z] = np.array(cuts) if cuts else np.zeros((0, basis.shape[1]))
 
@@ -381,24 +426,21 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
     for z in sorted(flats, key=lambda s: (len(s), sorted(s))):
         basis = flats[z]
         zl = sorted(z)
-        ok = alive(t1[zl] @ basis, t1_scale[zl]) & alive(t2[zl] @ basis, t2_scale[zl])
-        slide = [k for k, good in zip(zl, ok) if good]
+        slide = [k for k, good in zip(zl, all_lines_alive(zl, basis)) if good]
         if len(slide) != len(zl) and np.linalg.matrix_rank(normals[slide].reshape(-1, dim)) \
                 != np.linalg.matrix_rank(normals[zl].reshape(-1, dim)):
             continue  # the flat is not L_B of its own sliding contacts
-        tforms = np.empty((2 * len(slide), basis.shape[1]))
-        tforms[0::2] = t1[slide] @ basis
-        tforms[1::2] = t2[slide] @ basis
+        tforms = np.empty((p * len(slide), basis.shape[1]))
+        for k in range(p):
+            tforms[k::p] = lines[k][slide] @ basis
         for cell in arrangements.cells(tforms):
             out.visited += 1
             if arrangements.splits(cell, cut_of[z]):
                 continue
             pattern = [0] * m
             for n, k in enumerate(slide):
-                pattern[eligible[k]] = _CODE[(cell.signs[2 * n], cell.signs[2 * n + 1])]
+                pattern[eligible[k]] = code_of[tuple(cell.signs[p * n: p * n + p])]
             out.maximal.append(tuple(pattern))
     out.feasible = list(out.maximal)
     return out
 
-
-_CODE = {v: k for k, v in QUADRANTS.items()}

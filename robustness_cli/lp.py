@@ -131,7 +131,7 @@ class LinearProgram:
             self._h.changeCoeff(int(r), int(col), float(v))
 
     # -- solving ---------------------------------------------------------------------------
-    def solve(self, where: str = "") -> Solution:
+    def solve(self, where: str = "", cold: bool = False) -> Solution:
         """Solve and map the HiGHS model status to optimal, unbounded or infeasible.
 
         "Unbounded or infeasible" is resolved by a feasibility solve with a zero objective. An
@@ -141,7 +141,7 @@ class LinearProgram:
         """
         HS = self._hs.HighsModelStatus
         last = None
-        for attempt in (None, "cold", "primal", "ipm"):
+        for attempt in (("cold",) if cold else (None, "cold")) + ("primal", "ipm"):
             self._prepare(attempt)
             try:
                 status = self._run()

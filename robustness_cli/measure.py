@@ -21,7 +21,7 @@ import numpy as np
 
 from . import tolerances
 from .contact_model import ContactModel
-from .kinematics import QUADRANTS, describe, enumerate_patterns, maximal_patterns
+from .kinematics import describe, enumerate_patterns, maximal_patterns
 from .lp import INFEASIBLE, OPTIMAL, UNBOUNDED, LinearProgram
 
 INF = float("inf")
@@ -32,8 +32,9 @@ class ForceLP:
     """LP (34) as one HiGHS model: a pattern changes row bounds, a direction the zeta column.
 
     Columns: k (every contact's cone edges, in contact order), then zeta. Rows: the six rows
-    of equilibrium (17), then two rows t_ij . C_i k_i per contact not in actual sliding (whose
-    bounds encode eqs. 29 and 30), then one row n_i . C_i k_i per finger in force mode (eq. 4).
+    of equilibrium (17), then p rows e_ik . C_i k_i per contact not in actual sliding, e_ik its
+    sign lines (t_i1, t_i2 for the paper's p = 2), whose bounds encode eqs. (29) and (30), then
+    one row n_i . C_i k_i per finger in force mode (eq. 4).
     """
 
     def __init__(self, model: ContactModel):
@@ -46,12 +47,13 @@ class ForceLP:
         self.tangent_row = {}
         rows = [np.zeros((6, nk + 1))]
         r = 6
+        p = self.p = model.line_count
         for i in np.flatnonzero(~model.sliding):
-            blk = np.zeros((2, nk + 1))
-            blk[:, self.k_start[i]: self.k_start[i + 1]] = model.tangents[i] @ model.edges[i].T
+            blk = np.zeros((p, nk + 1))
+            blk[:, self.k_start[i]: self.k_start[i + 1]] = model.lines[i] @ model.edges[i].T
             rows.append(blk)
             self.tangent_row[int(i)] = r
-            r += 2
+            r += p
         force_rows = []
         for i in np.flatnonzero(model.force_mode):
             blk = np.zeros((1, nk + 1))
@@ -71,7 +73,7 @@ class ForceLP:
         self.lp = LinearProgram(cost, a, lo, hi, col_lo, col_hi, maximize=True)
         self.matrix = a
         self.fixed_rhs = lo  # equilibrium and force rows are equalities; tangent rows get 0 bounds
-        self.tangent_rows = np.array(sorted(r + c for r in self.tangent_row.values() for c in (0, 1)), dtype=int)
+        self.tangent_rows = np.array(sorted(r + c for r in self.tangent_row.values() for c in range(p)), dtype=int)
         self.directions = model.disturbance_directions
         self._codes = {i: FREE for i in self.tangent_row}  # the model starts relaxed
         self._direction = None
@@ -96,14 +98,14 @@ class ForceLP:
                 continue
             self._codes[i] = code
             if code == FREE:
-                b = ((-INF, INF), (-INF, INF))
+                b = ((-INF, INF),) * self.p
             elif code == 0:
-                b = ((0.0, 0.0), (0.0, 0.0))
+                b = ((0.0, 0.0),) * self.p
             else:
-                b = tuple((-INF, 0.0) if s > 0 else (0.0, INF) for s in QUADRANTS[code])
-            rows.extend([r, r + 1])
-            lo.extend([b[0][0], b[1][0]])
-            hi.extend([b[0][1], b[1][1]])
+                b = tuple((-INF, 0.0) if sk > 0 else (0.0, INF) for sk in self.model.signs(code))
+            rows.extend(range(r, r + self.p))
+            lo.extend(bk[0] for bk in b)
+            hi.extend(bk[1] for bk in b)
         if rows:
             self.lp.set_row_bounds(rows, lo, hi)
 
@@ -175,11 +177,11 @@ class ForceLP:
         """(P, tangent rows): 0 where a pattern fixes friction to zero, else s_ij (eq. 26)."""
         out = np.zeros((len(patterns), len(self.tangent_rows)), dtype=np.int8)
         order = {r: n for n, r in enumerate(self.tangent_rows)}
-        for j, p in enumerate(patterns):
+        for j, pat in enumerate(patterns):
             for i, r in self.tangent_row.items():
-                if p[i]:
-                    s1, s2 = QUADRANTS[p[i]]
-                    out[j, order[r]], out[j, order[r + 1]] = s1, s2
+                if pat[i]:
+                    for k, sk in enumerate(self.model.signs(pat[i])):
+                        out[j, order[r + k]] = sk
         return out
 
     def equilibrium(self, where: str):
@@ -360,10 +362,10 @@ class _Admission:
     def __init__(self, model, patterns):
         self.model = model
         m = model.size
-        req = np.full((len(patterns), m, 2), 2, dtype=np.int8)  # 2: unconstrained
+        req = np.full((len(patterns), m, model.line_count), 2, dtype=np.int8)  # 2: unconstrained
         for j, p in enumerate(patterns):
             for i in np.flatnonzero(~model.sliding):
-                req[j, i] = (0, 0) if p[i] == 0 else QUADRANTS[p[i]]
+                req[j, i] = model.signs(p[i])
         self.req = req
 
     def holds(self, friction, among=None) -> np.ndarray:
@@ -385,7 +387,7 @@ class _Admission:
 
 
 def _friction_components(model, forces):
-    return np.einsum("mkj,mj->mk", model.tangents, forces)
+    return np.einsum("mkj,mj->mk", model.lines, forces)
 
 
 class _Certificates:
@@ -487,7 +489,7 @@ class _DirectionSearch:
         g = self.codes[group]
         shared = np.where((g == g[0]).all(axis=0), g[0], FREE)
         self.lp.set_pattern(tuple(int(c) for c in shared))
-        self.lp.set_direction(self.i)
+        self.lp.set_direction(self.d)
         limit = (self.z if cap else INF) if isinstance(cap, bool) else cap
         v, x, capped, cert = self.lp.solve(f"a relaxation of {len(group)} patterns, direction {self.i}",
                                            cap=limit)

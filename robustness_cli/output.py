@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .kinematics import pattern_text, signs
+from .kinematics import pattern_text
 from .measure import Result
 
 FORMAT = "robustness-cli/1"
@@ -47,11 +47,11 @@ def pattern_json(model, pattern):
     for i, code in enumerate(pattern):
         entry = {"contact": model.names[i], "virtual_sliding": bool(code)}
         if code:
-            entry["signs"] = list(signs(code))
+            entry["signs"] = list(model.signs(code))
         if model.sliding[i]:
             entry["actual_sliding"] = True
         out.append(entry)
-    return {"text": pattern_text(pattern), "contacts": out}
+    return {"text": pattern_text(pattern, model), "contacts": out}
 
 
 def resolved_contacts(model, scenario=None):
@@ -127,7 +127,7 @@ def csv_rows(result: Result):
             b = s = "relaxed"
             text = "relaxed (whole cones)"
         else:
-            text = pattern_text(row.pattern)
+            text = pattern_text(row.pattern, result.model)
             b = " ".join("1" if c else "0" for c in row.pattern)
             s = text
         yield [text, b, s, row.kinematic, _flag(row.maximal), _flag(row.equilibrium), row.note] + \

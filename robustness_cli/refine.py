@@ -65,14 +65,8 @@ class _Paper:
     def __init__(self, model):
         self.search = PatternSearch(model)
         self.start_solves = self.search.lp_solves
-        # PatternSearch's group relaxations pass the direction's label ("given") rather than the
-        # vector to ForceLP.set_direction; map the label to the vector being evaluated
-        lp, self.current = self.search.lp, None
-        plain = lp.set_direction
-        lp.set_direction = lambda i: plain(self.current if isinstance(i, str) else i)
 
     def __call__(self, l, cap):
-        self.current = np.linalg.solve(self.search.model.scaling_factor, np.asarray(l, dtype=float))
         value, j, _, reached, _ = self.search.along(l, cap)
         return value, reached, j
 

@@ -62,12 +62,16 @@ class Settings:
     method: str = "paper"
     search: str = "fast"
     tangent_rotation_deg: float = 0.0
+    sliding_sectors: int = 2  # p lines of virtual sliding signs per contact; 2 is the paper's
+    non_penetration: bool = False  # in eq. (28), contacts not in virtual sliding may not penetrate
+    friction_model: str = "paper"  # "refined": sliding_sectors 6, non_penetration, basis turned 10 deg
 
     def as_dict(self) -> dict:
         def plain(v):
             return v.tolist() if isinstance(v, np.ndarray) else v
         return {k: plain(getattr(self, k)) for k in
-                ("cone_edges", "directions", "scaling", "method", "search", "tangent_rotation_deg")}
+                ("cone_edges", "directions", "scaling", "method", "search", "tangent_rotation_deg",
+                 "friction_model", "sliding_sectors", "non_penetration")}
 
 
 @dataclass(frozen=True, eq=False)
@@ -320,7 +324,10 @@ FINGER_KEYS = ("name", "position", "mode", "normal_force", "normal", "world_norm
 CONTACT_KEYS = ("name", "position", "face", "line", "normal", "world_normal", "touches", "mode",
                 "normal_force", "friction", "sliding", "world_sliding", "tangent", "world_tangent",
                 "jacobian")
-SETTINGS_KEYS = ("cone_edges", "directions", "scaling", "method", "search", "tangent_rotation_deg")
+SETTINGS_KEYS = ("cone_edges", "directions", "scaling", "method", "search", "tangent_rotation_deg",
+                 "friction_model", "sliding_sectors", "non_penetration")
+FRICTION_MODELS = {"paper": {}, "refined": {"sliding_sectors": 6, "non_penetration": True,
+                                            "tangent_rotation_deg": 10.0}}
 EXPECT_KEYS = ("method", "set", "robustness", "tolerance", "status", "at_most", "at_least")
 STATUSES = ("ok", "unbounded", "no-equilibrium")
 
@@ -679,8 +686,21 @@ def _settings(doc, data):
         kw["method"] = _choice(doc, path + ["method"], s["method"], METHODS)
     if "search" in s:
         kw["search"] = _choice(doc, path + ["search"], s["search"], SEARCHES)
+    if "friction_model" in s:
+        kw["friction_model"] = _choice(doc, path + ["friction_model"], s["friction_model"], tuple(FRICTION_MODELS))
+        kw.update(FRICTION_MODELS[kw["friction_model"]])
     if "tangent_rotation_deg" in s:
         kw["tangent_rotation_deg"] = _number(doc, path + ["tangent_rotation_deg"], s["tangent_rotation_deg"])
+    if "sliding_sectors" in s:
+        v = s["sliding_sectors"]
+        if isinstance(v, bool) or not isinstance(v, int) or v < 2:
+            doc.error(path + ["sliding_sectors"], f"expected a whole number of at least 2, got {_kind(v)}")
+        kw["sliding_sectors"] = v
+    if "non_penetration" in s:
+        v = s["non_penetration"]
+        if not isinstance(v, bool):
+            doc.error(path + ["non_penetration"], f"expected true or false, got {_kind(v)}")
+        kw["non_penetration"] = v
     return Settings(**kw)
 
 

@@ -79,10 +79,10 @@ def extends_any(q, pruned, eligible) -> bool:
 # --------------------------------------------------------------------------------------------
 
 def test_signs_text_and_words():
-    assert kinematics.signs(0) == (0, 0)
-    assert [kinematics.signs(c) for c in (1, 2, 3, 4)] == [(1, 1), (1, -1), (-1, 1), (-1, -1)]
-    assert kinematics.pattern_text((0, 1, 2, 3, 4)) == "0 ++ +- -+ --"
     m = model_of(load_paper("push-two-fingers"))
+    assert m.signs(0) == (0, 0)
+    assert [m.signs(c) for c in (1, 2, 3, 4)] == [(1, 1), (1, -1), (-1, 1), (-1, -1)]
+    assert kinematics.pattern_text((0, 1, 2, 3, 4)) == "0 ++ +- -+ --"
     assert kinematics.describe(m, (0,) * m.size) == "no virtual sliding"
     p = [0] * m.size
     p[m.names.index("finger-left")] = 2
@@ -91,9 +91,10 @@ def test_signs_text_and_words():
 
 
 def test_mask_distinguishes_patterns():
-    masks = {VirtualSliding.mask(p) for p in itertools.product(range(5), repeat=3)}
+    vs = VirtualSliding(model_of(load_paper("push-two-fingers")))
+    masks = {vs.mask(p) for p in itertools.product(range(5), repeat=3)}
     assert len(masks) == 125
-    assert VirtualSliding.mask((0, 0, 0)) == 0
+    assert vs.mask((0, 0, 0)) == 0
 
 
 def test_corner_counts_are_known(corner_cached, corner_plain):
@@ -217,8 +218,8 @@ def test_floor_patterns_are_planar_motions():
     assert (1, 1, 1) in en.feasible  # translation along (1, 1)
     for p in en.feasible:
         if p[0] and p[1]:
-            assert kinematics.signs(p[0])[0] == kinematics.signs(p[1])[0], p
-    assert any(kinematics.signs(p[0])[1] != kinematics.signs(p[1])[1] for p in en.feasible if p[0] and p[1])
+            assert m.signs(p[0])[0] == m.signs(p[1])[0], p
+    assert any(m.signs(p[0])[1] != m.signs(p[1])[1] for p in en.feasible if p[0] and p[1])
     assert {p for p in all_patterns(m) if independent_feasible(m, p)} == set(en.feasible)
 
 
