@@ -121,7 +121,8 @@ def table(header, rows):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="skip the exhaustive searches of the corner and the scaling table")
+    ap.add_argument("--quick", action="store_true",
+                    help="skip the exhaustive searches of the corner and the scaling table")
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds an exhaustive search may take")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--out", default=str(HERE / "results.md"))
@@ -153,16 +154,20 @@ def main():
             same = status == fast.status and values_equal(value, fast.minimax)
             ex_cells = [fmt(value), lps, f"{secs:.2f}", f"{lps / fast.counts['lp_solves']:.0f}",
                         "yes" if same else "NO"]
+        refined_model = model_of(path, list(overrides) + [("settings.friction_model", "refined")])
+        refined, t_refined = timed(refined_model, "paper", "fast")
         rows.append([label, fmt(old.minimax), old.counts["lp_solves"], f"{t_old:.3f}",
                      fmt(fast.minimax), fast.counts["lp_solves"], f"{t_fast:.3f}", f"{t_fast / t_old:.1f}",
-                     *ex_cells])
+                     *ex_cells, fmt(refined.minimax), refined.counts["lp_solves"], f"{t_refined:.2f}"])
     show(["## The paper's scenarios", "",
           "Earlier measure of reference [10] (`no-static-friction`), the paper's measure with the fast "
           "search, and with the exhaustive search of Section IV-B. Times in seconds, best of "
           f"{args.repeats}, each including the enumeration of patterns.", "",
           *table(["scenario", "[10] value", "[10] LPs", "[10] s", "fast value", "fast LPs", "fast s",
                   "fast/[10] time", "exhaustive value", "exhaustive LPs", "exhaustive s",
-                  "exhaustive/fast LPs", "same value"], rows)])
+                  "exhaustive/fast LPs", "same value", "refined value", "refined LPs", "refined s"], rows),
+          "", "The refined model is `settings.friction_model: refined` (6 sectors, non-penetration, bases "
+          "turned by 10 degrees), fast search, enumeration included."])
 
     # 2. the corner: one friction value, and a sweep of 21
     m = model_of("corner.yaml", [("friction", 1.2)])
@@ -189,14 +194,17 @@ def main():
 
     # 3. scaling with the number of contacts
     rows = []
+    gave_up = args.quick
     for n in (5, 10, 15, 20, 30):
         data = box_scenario(n)
         sc = scenario.validate(data)
         mm = contact_model.build(sc)
         r, dt = timed(mm, "paper", "fast")
-        ex = None if args.quick else exhaustive_with_timeout(args.timeout, data=data)
+        ex = None if gave_up else exhaustive_with_timeout(args.timeout, data=data)
         if ex is None:
+            # a larger scenario's exhaustive search takes longer still: not attempted
             ex_cells = ["not run" if args.quick else f"> {args.timeout:.0f} s", "-", "-"]
+            gave_up = True
         else:
             ex_cells = [ex[2], f"{ex[3]:.2f}", "yes" if values_equal(ex[1], r.minimax) else "NO"]
         rows.append([n, r.counts["maximal_patterns"], r.counts["patterns_visited"], fmt(r.minimax),

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from . import contact_model, measure, scenario as scenario_mod
+from . import contact_model, measure
+from . import scenario as scenario_mod
 from .scenario import Scenario
 
 

@@ -144,7 +144,7 @@ def _sectors(g):
     perp = np.concatenate([np.stack([-g[:, 1], g[:, 0]], axis=1), np.stack([g[:, 1], -g[:, 0]], axis=1)])
     perp = perp[np.argsort(np.arctan2(perp[:, 1], perp[:, 0]))]
     out = []
-    for a, b in zip(perp, np.roll(perp, -1, axis=0)):
+    for a, b in zip(perp, np.roll(perp, -1, axis=0), strict=True):
         mid = a + b
         if np.linalg.norm(mid) <= RANK_TOL:  # a half-plane: one line only
             mid = np.array([-a[1], a[0]])

@@ -64,7 +64,8 @@ set_option = click.option("--set", "sets", multiple=True, metavar="PATH=VALUE",
 @click.option("--exhaustive", is_flag=True, help="Same as --search exhaustive.")
 @set_option
 @click.option("--json", "json_path", metavar="PATH", help="Write the result as JSON ('-' for standard output).")
-@click.option("--csv", "csv_path", metavar="PATH", help="Write per-pattern diagnostics as CSV ('-' for standard output).")
+@click.option("--csv", "csv_path", metavar="PATH",
+              help="Write per-pattern diagnostics as CSV ('-' for standard output).")
 @click.option("-q", "--quiet", is_flag=True, help="No terminal summary.")
 @click.option("--basis-sensitivity", "angles", metavar="DEG[,DEG...]",
               help="Also evaluate with every tangent basis turned by each angle (settings.tangent_rotation_deg, "

@@ -23,8 +23,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import arrangements, tolerances
-from .geometry import skew
 from .contact_model import ContactModel
+from .geometry import skew
 from .lp import INFEASIBLE, OPTIMAL, LinearProgram
 
 QUADRANTS = {1: (1, 1), 2: (1, -1), 3: (-1, 1), 4: (-1, -1)}
@@ -201,7 +201,7 @@ class VirtualSliding:
             ys = sign * y[support]
             total = 0.0
             ok = True
-            for yi, lo, hi in zip(ys, lo_all, hi_all):
+            for yi, lo, hi in zip(ys, lo_all, hi_all, strict=True):
                 b = lo if yi > 0 else hi
                 if not np.isfinite(b):
                     ok = False
@@ -376,7 +376,7 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
 
     def all_lines_alive(ks, sub):  # contacts ks whose p line velocities all survive on a flat
         ok = np.ones(len(ks), dtype=bool)
-        for e, sc in zip(lines, line_scale):
+        for e, sc in zip(lines, line_scale, strict=True):
             ok &= alive(e[ks] @ sub, sc[ks])
         return ok
 
@@ -410,13 +410,13 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
         basis = flats[z]
         g, groups = hyperplanes(basis, z)
         cuts = []
-        for u, h, members in groups:
+        for _, h, members in groups:
             zk = frozenset(np.flatnonzero(~alive(g @ h, n_scale)).tolist())
             if zk not in flats:
                 flats[zk] = basis @ h
                 queue.append(zk)
             sub = basis @ h
-            for k, ok in zip(members, all_lines_alive(members, sub)):
+            for k, ok in zip(members, all_lines_alive(members, sub), strict=True):
                 if ok:
                     cuts.append(g[k])
         cut_of[z] = np.array(cuts) if cuts else np.zeros((0, basis.shape[1]))
@@ -426,7 +426,7 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
     for z in sorted(flats, key=lambda s: (len(s), sorted(s))):
         basis = flats[z]
         zl = sorted(z)
-        slide = [k for k, good in zip(zl, all_lines_alive(zl, basis)) if good]
+        slide = [k for k, good in zip(zl, all_lines_alive(zl, basis), strict=True) if good]
         if len(slide) != len(zl) and np.linalg.matrix_rank(normals[slide].reshape(-1, dim)) \
                 != np.linalg.matrix_rank(normals[zl].reshape(-1, dim)):
             continue  # the flat is not L_B of its own sliding contacts

@@ -127,7 +127,7 @@ class LinearProgram:
         self._h.changeColBounds(int(col), max(lower, -self._inf), min(upper, self._inf))
 
     def set_column(self, col: int, rows, values) -> None:
-        for r, v in zip(rows, values):
+        for r, v in zip(rows, values, strict=True):
             self._h.changeCoeff(int(r), int(col), float(v))
 
     # -- solving ---------------------------------------------------------------------------

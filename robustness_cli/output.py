@@ -98,7 +98,7 @@ def to_json(result: Result, scenario=None) -> dict:
             "contact_forces": forces,
         },
         "directions": [{"index": i, "value": number(v), "exact": bool(e)}
-                       for i, (v, e) in enumerate(zip(result.direction_values, result.direction_exact))],
+                       for i, (v, e) in enumerate(zip(result.direction_values, result.direction_exact, strict=True))],
         "counts": dict(result.counts),
         "seconds": round(result.seconds, 6),
     }
@@ -147,17 +147,23 @@ def to_csv(result: Result) -> str:
 
 
 def write_text(path, text: str) -> None:
-    """Write a file atomically (a temporary file in the same folder, then rename); '-' is stdout."""
+    """Write a text file atomically; '-' is standard output."""
     if str(path) == "-":
         sys.stdout.write(text)
         sys.stdout.flush()
         return
+    write_bytes(path, text.encode("utf-8"))
+
+
+def write_bytes(path, data: bytes) -> None:
+    """Write a file atomically: a temporary file in the same folder, flushed, then renamed."""
     p = Path(path)
     folder = p.parent if str(p.parent) else Path(".")
+    folder.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=folder)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, p)
@@ -197,7 +203,8 @@ def summary(result: Result, scenario=None) -> str:
         lines.append(head)
     value = fmt(result.minimax) if result.status == "ok" else {
         "unbounded": "inf (unbounded: resists any disturbance)",
-        "no-equilibrium": f"none (no pattern holds the object even without a disturbance; eq. (33) gives {fmt(result.minimax)})",
+        "no-equilibrium": "none (no pattern holds the object even without a disturbance; "
+                          f"eq. (33) gives {fmt(result.minimax)})",
     }[result.status]
     lines.append(f"  robustness  {value}")
     lines.append(f"  status      {result.status}")

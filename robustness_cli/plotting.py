@@ -11,9 +11,9 @@ from __future__ import annotations
 import io
 import math
 import os
-import tempfile
 from pathlib import Path
 
+from . import output
 from . import sweep as sweep_mod
 from .errors import InputError
 
@@ -172,12 +172,12 @@ def plot(csv_path, out_path, x=None, title=None, dpi=150, labels=None) -> dict:
         ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="best")
-    _save(fig, out_path, dpi)
+    save_figure(fig, out_path, dpi)
     plt.close(fig)
     return {"x": xcol, "series": len(data), "unbounded": n_unbounded, "other": n_other}
 
 
-def _save(fig, out_path, dpi):
+def save_figure(fig, out_path, dpi):
     """Save atomically: render to memory, then write a temporary file and rename."""
     p = Path(out_path)
     fmt = p.suffix.lstrip(".").lower() or "png"
@@ -186,16 +186,7 @@ def _save(fig, out_path, dpi):
         fig.savefig(buf, format=fmt, dpi=dpi)
     except ValueError as exc:
         raise InputError(f"cannot write this format: {exc}", str(out_path)) from None
-    folder = p.parent if str(p.parent) else Path(".")
-    folder.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=folder)
     try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(buf.getvalue())
-        os.replace(tmp, p)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+        output.write_bytes(p, buf.getvalue())
+    except OSError as exc:
+        raise InputError(f"cannot write the picture: {exc.strerror or exc}", str(out_path)) from None

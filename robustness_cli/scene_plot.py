@@ -17,6 +17,7 @@ import numpy as np
 from . import geometry
 from .environment import Pose
 from .errors import InputError
+from .plotting import save_figure
 
 CONE_EDGES_DRAWN = 16
 COLOURS = {"object": "#8fb3d9", "plane": "#9a9a9a", "normal": "#1f5fbf", "cone": "#2e8b57",
@@ -174,9 +175,7 @@ def render(scenario, out, result: dict | None = None, elev: float = 22.0, azim: 
     ax.legend(loc="upper left", fontsize=8, framealpha=0.8)
     fig.tight_layout()
     try:
-        fig.savefig(out, dpi=110)
-    except (OSError, ValueError) as exc:
-        raise InputError(f"cannot write the picture: {getattr(exc, 'strerror', None) or exc}", str(out)) from None
+        save_figure(fig, out, 110)
     finally:
         plt.close(fig)
     return notes
