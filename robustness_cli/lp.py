@@ -123,6 +123,12 @@ class LinearProgram:
         hi = np.clip(np.asarray(upper, dtype=float), -self._inf, self._inf)
         self._h.changeRowsBounds(len(rows), rows, lo, hi)
 
+    def set_cols_bounds(self, cols, lower, upper) -> None:
+        cols = np.asarray(cols, dtype=np.int32)
+        lo = np.clip(np.asarray(lower, dtype=float), -self._inf, self._inf)
+        hi = np.clip(np.asarray(upper, dtype=float), -self._inf, self._inf)
+        self._h.changeColsBounds(len(cols), cols, lo, hi)
+
     def set_col_bounds(self, col: int, lower: float, upper: float) -> None:
         self._h.changeColBounds(int(col), max(lower, -self._inf), min(upper, self._inf))
 

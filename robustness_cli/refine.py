@@ -25,7 +25,7 @@ import numpy as np
 from . import output, tolerances
 from .errors import InputError
 from .kinematics import describe
-from .measure import ForceLP, PatternSearch, Result
+from .measure import PatternSearch, Result, force_lp
 
 INF = math.inf
 DEFAULT_BUDGET = 300
@@ -83,7 +83,7 @@ class _Relaxed:
 
     def __init__(self, model):
         self.model = model
-        self.lp = ForceLP(model)
+        self.lp = force_lp(model)
         self.lp.set_pattern(None)
 
     def __call__(self, l, cap):
