@@ -66,22 +66,23 @@ def cells(forms, full_rank: bool = False) -> list[Cell]:
         raise ValueError("a zero form has no strict sign")
     unit = f / norms[:, None]
     # parallel forms share a hyperplane: keep one representative each
-    reps, rep_of, sign_of = [], np.empty(h, dtype=int), np.empty(h)
-    for i, u in enumerate(unit):
-        for j, r in enumerate(reps):
-            c = float(u @ r)
-            if abs(abs(c) - 1.0) <= RANK_TOL:
-                rep_of[i], sign_of[i] = j, np.sign(c)
-                break
-        else:
-            rep_of[i], sign_of[i] = len(reps), 1.0
-            reps.append(u)
-    g = np.array(reps)
+    gram = unit @ unit.T
+    parallel = np.abs(np.abs(gram) - 1.0) <= RANK_TOL
+    rep_of, sign_of = np.full(h, -1), np.ones(h)
+    reps = []
+    for i in range(h):
+        if rep_of[i] >= 0:
+            continue
+        group = np.flatnonzero(parallel[i] & (rep_of < 0))
+        rep_of[group] = len(reps)
+        sign_of[group] = np.sign(gram[i, group])
+        reps.append(i)
+    g = unit[reps]
     basis = np.eye(d) if full_rank else _orthonormal_rows(g)[0]
     ess = _essential_cells(g @ basis)
     out = []
     for signs, rays, interior in ess:
-        s = tuple(int(sign_of[i] * signs[rep_of[i]]) for i in range(h))
+        s = tuple((sign_of * signs[rep_of]).astype(int).tolist())
         out.append(Cell(s, rays @ basis.T, basis @ interior, basis))
     return out
 
@@ -143,14 +144,13 @@ def _sectors(g):
     """Cells of distinct lines through the origin of the plane: the sectors between them."""
     perp = np.concatenate([np.stack([-g[:, 1], g[:, 0]], axis=1), np.stack([g[:, 1], -g[:, 0]], axis=1)])
     perp = perp[np.argsort(np.arctan2(perp[:, 1], perp[:, 0]))]
-    out = []
-    for a, b in zip(perp, np.roll(perp, -1, axis=0), strict=True):
-        mid = a + b
-        if np.linalg.norm(mid) <= RANK_TOL:  # a half-plane: one line only
-            mid = np.array([-a[1], a[0]])
-        mid /= np.linalg.norm(mid)
-        out.append((np.sign(g @ mid), np.array([a, b]), mid))
-    return out
+    nxt = np.roll(perp, -1, axis=0)
+    mids = perp + nxt
+    flat = np.hypot(mids[:, 0], mids[:, 1]) <= RANK_TOL  # a half-plane: one line only
+    mids[flat] = np.stack([-perp[flat, 1], perp[flat, 0]], axis=1)
+    mids /= np.hypot(mids[:, 0], mids[:, 1])[:, None]
+    signs = np.sign(mids @ g.T)
+    return [(signs[k], np.array([perp[k], nxt[k]]), mids[k]) for k in range(len(perp))]
 
 
 def splits(cell: Cell, forms) -> bool:
