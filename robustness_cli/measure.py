@@ -74,6 +74,7 @@ class ForceLP:
         self.matrix = a
         self.fixed_rhs = lo  # equilibrium and force rows are equalities; tangent rows get 0 bounds
         self.tangent_rows = np.array(sorted(r + c for r in self.tangent_row.values() for c in range(p)), dtype=int)
+        self.fixed_rows = np.setdiff1d(np.arange(a.shape[0]), self.tangent_rows)
         self.directions = model.disturbance_directions
         self._codes = {i: FREE for i in self.tangent_row}  # the model starts relaxed
         self._direction = None
@@ -154,8 +155,35 @@ class ForceLP:
         another direction l the same y, divided by alpha = y_eq . R^(-1/2) l > 0, bounds it by
         value / alpha. Returns (need, y_eq, value) or None when the duals do not check out.
         """
+        checked = self._checked_duals(sol)
+        if checked is None:
+            return None
+        y, _, value = checked
+        return np.sign(y[self.tangent_rows]).astype(np.int8), y[:6].copy(), value
+
+    def _checked_duals(self, sol, columns=None):
+        """(y, reduced costs, value) for the sign of HiGHS's row duals that makes them a bound:
+        zero reduced cost on zeta, none positive on the k columns (or on ``columns``), and y . b
+        over the rows whose bounds no pattern changes equal to the LP's value; else None."""
         if sol.row_dual is None:
             return None
+        a = self.matrix
+        cost = np.zeros(a.shape[1])
+        cost[self.zeta] = 1.0
+        scale = max(1.0, float(np.max(np.abs(sol.row_dual))))
+        tol = 1e-7 * scale
+        for sign in (1.0, -1.0):
+            y = sign * sol.row_dual
+            y = np.where(np.abs(y) <= tolerances.RAY_SUPPORT * scale, 0.0, y)
+            red = cost - a.T @ y
+            k = red[: self.zeta] if columns is None else red[: self.zeta][columns]
+            if abs(red[self.zeta]) > tol or np.max(k, initial=0.0) > tol:
+                continue
+            value = float(y[self.fixed_rows] @ self.fixed_rhs[self.fixed_rows])
+            if abs(value - sol.objective) > 1e-6 * max(1.0, abs(value)):
+                continue
+            return y, red, value
+        return None
         a = self.matrix
         cost = np.zeros(a.shape[1])
         cost[self.zeta] = 1.0
@@ -249,6 +277,7 @@ class ColumnForceLP(ForceLP):
                                 maximize=True)
         self.matrix = a
         self.fixed_rhs = rhs
+        self.fixed_rows = np.arange(a.shape[0])
         self.directions = model.disturbance_directions
         # which columns each code allows, per contact not in actual sliding
         self.allowed = {}
@@ -300,8 +329,14 @@ class ColumnForceLP(ForceLP):
     def certificate(self, sol):
         """Row multipliers y with zero reduced cost on zeta bound zeta by y . b for every pattern
         that allows no column of positive reduced cost (and, scaled, for other directions)."""
-        if sol.row_dual is None:
+        now = np.ones(self.zeta, dtype=bool)
+        for i, code in self._codes.items():
+            now[self.cols_of[i]] = self.allowed[(i, code)]
+        checked = self._checked_duals(sol, now)
+        if checked is None:
             return None
+        y, red, value = checked
+        return red[: self.zeta] > 1e-7 * max(1.0, float(np.max(np.abs(y)))), y[:6].copy(), value
         a = self.matrix
         cost = np.zeros(a.shape[1])
         cost[self.zeta] = 1.0
