@@ -187,6 +187,10 @@ def save_figure(fig, out_path, dpi):
     except ValueError as exc:
         raise InputError(f"cannot write this format: {exc}", str(out_path)) from None
     try:
+        p.parent.mkdir(parents=True, exist_ok=True)
         output.write_bytes(p, buf.getvalue())
+    except InputError as exc:
+        raise InputError(f"cannot write the picture: {exc.message.removeprefix('cannot write: ')}",
+                         str(out_path)) from None
     except OSError as exc:
         raise InputError(f"cannot write the picture: {exc.strerror or exc}", str(out_path)) from None

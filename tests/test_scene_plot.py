@@ -63,7 +63,8 @@ def test_show_bad_inputs(tmp_path):
     bad.write_text("{not json")
     r = cli("show", GEOMETRY / "corner.yaml", "-o", tmp_path / "c.png", "--result", bad)
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "not JSON" in r.stderr
-    r = cli("show", GEOMETRY / "corner.yaml", "-o", tmp_path / "no" / "c.png")
+    (tmp_path / "a-file").write_text("")
+    r = cli("show", GEOMETRY / "corner.yaml", "-o", tmp_path / "a-file" / "c.png")
     assert r.returncode == 2 and "cannot write" in r.stderr and "Traceback" not in r.stderr
     r = cli("show", GEOMETRY / "corner.yaml", "-o", tmp_path / "c.png", "--set", "environment.wall.point=[2,0,0]")
     assert r.returncode == 2 and "environment[1]: the object does not touch this plane" in r.stderr
