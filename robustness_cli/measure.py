@@ -304,7 +304,10 @@ class ColumnForceLP(ForceLP):
         for i in np.flatnonzero(~model.sliding):
             n = model.normal[i]
             tang = model.edges[i] - np.outer(model.edges[i] @ n, n)
-            tang /= np.linalg.norm(tang, axis=1, keepdims=True)
+            size = np.linalg.norm(tang, axis=1)
+            if size.max() <= tolerances.ZERO_LENGTH:
+                continue  # no friction: the cone is the normal, which every code allows
+            tang /= size[:, None]
             for e in model.lines[i]:
                 perp = np.cross(n, e)
                 for ray in (perp, -perp):
