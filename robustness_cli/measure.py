@@ -184,22 +184,6 @@ class ForceLP:
                 continue
             return y, red, value
         return None
-        a = self.matrix
-        cost = np.zeros(a.shape[1])
-        cost[self.zeta] = 1.0
-        scale = max(1.0, float(np.max(np.abs(sol.row_dual))))
-        tol = 1e-7 * scale
-        for sign in (1.0, -1.0):
-            y = sign * sol.row_dual
-            y = np.where(np.abs(y) <= tolerances.RAY_SUPPORT * scale, 0.0, y)
-            red = cost - a.T @ y
-            if abs(red[self.zeta]) > tol or np.max(red[: self.zeta], initial=0.0) > tol:
-                continue
-            value = float(np.delete(y, self.tangent_rows) @ np.delete(self.fixed_rhs, self.tangent_rows))
-            if abs(value - sol.objective) > 1e-6 * max(1.0, abs(value)):
-                continue
-            return np.sign(y[self.tangent_rows]).astype(np.int8), y[:6].copy(), value
-        return None
 
     def coverage_table(self, patterns):
         """What :meth:`covers` needs to know of a list of patterns."""

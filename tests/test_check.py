@@ -47,7 +47,7 @@ def test_a_changed_status_fails(tmp_path):
     res = run_cli("check", changed, "--json", "-")
     assert res.returncode == 1
     doc = strict_json(res.stdout)
-    assert [c["result"] for c in doc["cases"]] == ["pass", "fail"]
+    assert [c["result"] for c in doc["cases"]] == ["pass", "fail", "pass", "pass"]
     assert "FAIL" in res.stderr  # the table goes to standard error when JSON takes standard output
 
 

@@ -23,8 +23,17 @@ sweep:
   parameters:
     friction: {start: 0, stop: 2, step: 0.1}
   methods: [paper, no-static-friction]
+# The paper prints no value for the corner; the values below are this tool's, kept as a
+# regression guard (9.8 = tipping about the far floor edge).
 expect:
   - method: paper
     status: ok
   - method: no-static-friction
     status: unbounded
+  - method: paper
+    robustness: 9.8
+    tolerance: 0.001
+  - method: paper
+    set: {friction: 0.8}
+    robustness: 6.7029
+    tolerance: 0.001

@@ -34,5 +34,11 @@ sweep:
   parameters:
     object.pose.angle_deg: {start: 0, stop: 40, step: 2}
   methods: [paper]
+# The paper prints no value for the tumbling; the values below are this tool's, kept as a
+# regression guard (the curve peaks between 20 and 24 degrees).
 expect:
-  status: ok
+  - status: ok
+  - robustness: 7.1552
+    tolerance: 0.001
+  - set: {object.pose.angle_deg: 24}
+    at_least: 7.1552
