@@ -142,7 +142,9 @@ def test_explicit_inertia_and_center_of_mass():
 
 def test_expect_block():
     sc = load_paper("corner")
-    assert [(e.method, e.status) for e in sc.expect] == [("paper", "ok"), ("no-static-friction", "unbounded")]
+    assert [(e.method, e.status, e.robustness) for e in sc.expect] == [
+        ("paper", "ok", None), ("no-static-friction", "unbounded", None), ("paper", None, 9.8), ("paper", None, 6.7029)]
+    assert sc.expect[3].overrides == (("friction", 0.8),)
     sc = load_paper("push-two-fingers")
     (e,) = sc.expect
     assert e.robustness == 0.88 and e.tolerance == 0.01
