@@ -364,41 +364,17 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
     rs = 1 + model.line_count
     p = model.line_count
     normals = forms[rs * eligible].reshape(-1, dim)
-    lines = [forms[rs * eligible + 1 + k].reshape(-1, dim) for k in range(p)]
-    code_of = {sg: c + 1 for c, sg in enumerate(model.sectors)}
+    lines = np.stack([forms[rs * eligible + 1 + k].reshape(-1, dim) for k in range(p)])  # (p, contacts, dim)
+    bit = 1 << np.arange(p)  # a strict sign vector as a number: bit k set where s_k = +1
+    code_of = np.zeros(1 << p, dtype=int)
+    for c, sg in enumerate(model.sectors):
+        code_of[int(sum(b for b, sk in zip(bit, sg, strict=True) if sk > 0))] = c + 1
     tol = arrangements.RANK_TOL
-
-    def scale(rows):
-        return np.maximum(np.linalg.norm(rows, axis=1), tolerances.ZERO_LENGTH)
-
-    n_scale = scale(normals)
-    line_scale = [scale(e) for e in lines]
-
-    def all_lines_alive(ks, sub):  # contacts ks whose p line velocities all survive on a flat
-        ok = np.ones(len(ks), dtype=bool)
-        for e, sc in zip(lines, line_scale, strict=True):
-            ok &= alive(e[ks] @ sub, sc[ks])
-        return ok
+    n_scale = np.maximum(np.linalg.norm(normals, axis=1), tolerances.ZERO_LENGTH)
+    line_scale = np.maximum(np.linalg.norm(lines, axis=2), tolerances.ZERO_LENGTH)  # (p, contacts)
 
     def alive(rows_on_flat, s):  # which forms do not vanish on a flat, given them restricted
         return np.linalg.norm(rows_on_flat, axis=-1) > tol * s
-
-    def hyperplanes(basis, z):
-        """Groups of contacts outside z whose normal cuts the flat along the same hyperplane,
-        with that hyperplane's basis in flat coordinates."""
-        g = normals @ basis
-        groups = []
-        for k in range(len(eligible)):
-            if k in z:
-                continue
-            u = g[k] / np.linalg.norm(g[k])
-            for grp in groups:
-                if abs(abs(u @ grp[0]) - 1.0) <= tol:
-                    grp[2].append(k)
-                    break
-            else:
-                groups.append((u, arrangements.complement(u), [k]))
-        return g, groups
 
     top = np.eye(dim)
     z0 = frozenset(np.flatnonzero(~alive(normals, n_scale)).tolist())
@@ -408,39 +384,47 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
     while queue:
         z = queue.pop()
         basis = flats[z]
-        g, groups = hyperplanes(basis, z)
-        cuts = []
-        for _, h, members in groups:
-            zk = frozenset(np.flatnonzero(~alive(g @ h, n_scale)).tolist())
+        g = normals @ basis
+        outside = np.array(sorted(set(range(len(eligible))) - z), dtype=int)
+        if not len(outside):
+            cut_of[z] = np.zeros((0, basis.shape[1]))
+            continue
+        # contacts outside z whose normals cut the flat along one hyperplane form a group
+        u = g[outside] / np.linalg.norm(g[outside], axis=1, keepdims=True)
+        first = np.argmax(np.abs(np.abs(u @ u.T) - 1.0) <= tol, axis=1)
+        heads = np.unique(first)
+        h = arrangements.complements(u[heads])  # (groups, r, r - 1)
+        vanish = ~alive(np.einsum("mr,grs->gms", g, h), n_scale)  # (groups, contacts)
+        on_lines = np.einsum("pmr,grs->gpms", lines @ basis, h)
+        cut = alive(on_lines, line_scale[None]).all(axis=1)  # (groups, contacts): lines survive
+        for n in range(len(heads)):
+            zk = frozenset(np.flatnonzero(vanish[n]).tolist())
             if zk not in flats:
-                flats[zk] = basis @ h
+                flats[zk] = basis @ h[n]
                 queue.append(zk)
-            sub = basis @ h
-            for k, ok in zip(members, all_lines_alive(members, sub), strict=True):
-                if ok:
-                    cuts.append(g[k])
-        cut_of[z] = np.array(cuts) if cuts else np.zeros((0, basis.shape[1]))
+        cut_of[z] = g[outside[cut[np.searchsorted(heads, first), outside]]]
 
     out = Enumeration([], [])
     m = model.size
     for z in sorted(flats, key=lambda s: (len(s), sorted(s))):
         basis = flats[z]
         zl = sorted(z)
-        slide = [k for k, good in zip(zl, all_lines_alive(zl, basis), strict=True) if good]
+        slide = [k for k, good in zip(zl, alive(lines[:, zl] @ basis, line_scale[:, zl]).all(axis=0),
+                                      strict=True) if good]
         if len(slide) != len(zl) and np.linalg.matrix_rank(normals[slide].reshape(-1, dim)) \
                 != np.linalg.matrix_rank(normals[zl].reshape(-1, dim)):
             continue  # the flat is not L_B of its own sliding contacts
         tforms = np.empty((p * len(slide), basis.shape[1]))
         for k in range(p):
             tforms[k::p] = lines[k][slide] @ basis
-        for cell in arrangements.cells(tforms):
-            out.visited += 1
-            if arrangements.splits(cell, cut_of[z]):
-                continue
-            pattern = [0] * m
-            for n, k in enumerate(slide):
-                pattern[eligible[k]] = code_of[tuple(cell.signs[p * n: p * n + p])]
-            out.maximal.append(tuple(pattern))
+        cells = arrangements.arrangement(tforms)
+        out.visited += len(cells)
+        signs = cells.signs[~cells.split_by(cut_of[z])]
+        signs = signs.reshape(len(signs), len(slide), p)
+        codes = code_of[((signs > 0) * bit).sum(axis=2)]  # (cells, sliding contacts)
+        patterns = np.zeros((len(codes), m), dtype=int)
+        patterns[:, eligible[slide]] = codes
+        out.maximal.extend(map(tuple, patterns.tolist()))
     out.feasible = list(out.maximal)
     return out
 
