@@ -159,7 +159,7 @@ class VirtualSliding:
         if rows:
             self.lp.set_row_bounds(rows, lo, hi)
         self.lp_solves += 1
-        sol = self.lp.solve(f"the kinematic LP (28) of pattern [{pattern_text(pattern, self.model)}]")
+        sol = self.lp.solve(lambda: f"the kinematic LP (28) of pattern [{pattern_text(pattern, self.model)}]")
         if sol.status == OPTIMAL:
             return True, sol.x
         if sol.status == INFEASIBLE:
@@ -167,7 +167,7 @@ class VirtualSliding:
             if literals is None:
                 # no verified Farkas certificate: warm starts can fail on thin cells; ask again cold
                 self.lp_solves += 1
-                sol = self.lp.solve(f"the kinematic LP (28) of pattern [{pattern_text(pattern, self.model)}]",
+                sol = self.lp.solve(lambda: f"the kinematic LP (28) of pattern [{pattern_text(pattern, self.model)}]",
                                     cold=True)
                 if sol.status == OPTIMAL:
                     return True, sol.x

@@ -91,16 +91,12 @@ class LinearProgram:
         lp.col_upper_ = np.clip(np.asarray(col_upper, dtype=float), -inf, inf)
         lp.row_lower_ = np.clip(np.asarray(row_lower, dtype=float), -inf, inf)
         lp.row_upper_ = np.clip(np.asarray(row_upper, dtype=float), -inf, inf)
-        starts, index, value = [0], [], []
-        for j in range(self.num_col):
-            nz = np.flatnonzero(a[:, j])
-            index.extend(nz.tolist())
-            value.extend(a[nz, j].tolist())
-            starts.append(len(index))
+        cols, rows = np.nonzero(a.T)  # column-wise, rows ascending within each column
         lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-        lp.a_matrix_.start_ = np.asarray(starts, dtype=np.int32)
-        lp.a_matrix_.index_ = np.asarray(index, dtype=np.int32)
-        lp.a_matrix_.value_ = np.asarray(value, dtype=float)
+        counts = np.bincount(cols, minlength=self.num_col)
+        lp.a_matrix_.start_ = np.concatenate([[0], np.cumsum(counts)]).astype(np.int32)
+        lp.a_matrix_.index_ = rows.astype(np.int32)
+        lp.a_matrix_.value_ = a[rows, cols]
         lp.sense_ = highspy.ObjSense.kMaximize if maximize else highspy.ObjSense.kMinimize
         self._set_default_options(h)
         status = h.passModel(lp)
@@ -137,13 +133,14 @@ class LinearProgram:
             self._h.changeCoeff(int(r), int(col), float(v))
 
     # -- solving ---------------------------------------------------------------------------
-    def solve(self, where: str = "", cold: bool = False) -> Solution:
+    def solve(self, where="", cold: bool = False) -> Solution:
         """Solve and map the HiGHS model status to optimal, unbounded or infeasible.
 
         "Unbounded or infeasible" is resolved by a feasibility solve with a zero objective. An
         unknown status or a numerical failure is retried from a cold start, then with the
         primal simplex, then with the interior point method; when every attempt fails,
-        SolverError names ``where``. The objective is read only from an optimal solve.
+        SolverError names ``where`` (a text, or a function making it, called only then). The
+        objective is read only from an optimal solve.
         """
         HS = self._hs.HighsModelStatus
         last = None
@@ -166,6 +163,7 @@ class LinearProgram:
                     return Solution(INFEASIBLE, None, None, self._dual_ray())
             finally:
                 self._restore(attempt)
+        where = where() if callable(where) else where
         raise SolverError(f"HiGHS could not solve {where or 'an LP'} (model status {last})")
 
     def _run(self):

@@ -88,7 +88,8 @@ class ForceLP:
         """Bounds of eqs. (29) and (30) for a pattern; None relaxes every cone (reference [10]).
 
         A code FREE (-1) relaxes one contact's cone: a partial pattern, which bounds all of its
-        completions from above.
+        completions from above. A frozenset of codes keeps the least that each of them allows
+        (also a relaxation, tighter than FREE).
         """
         if pattern is None:
             pattern = (FREE,) * self.model.size
@@ -98,17 +99,24 @@ class ForceLP:
             if code == self._codes.get(i):
                 continue
             self._codes[i] = code
-            if code == FREE:
-                b = ((-INF, INF),) * self.p
-            elif code == 0:
-                b = ((0.0, 0.0),) * self.p
-            else:
-                b = tuple((-INF, 0.0) if sk > 0 else (0.0, INF) for sk in self.model.signs(code))
+            b = self._line_bounds(code)
             rows.extend(range(r, r + self.p))
             lo.extend(bk[0] for bk in b)
             hi.extend(bk[1] for bk in b)
         if rows:
             self.lp.set_row_bounds(rows, lo, hi)
+
+    def _line_bounds(self, code):
+        """Bounds on the friction components along the p sign lines for one code, FREE, or a
+        frozenset of codes (the smallest box holding each of them: a relaxation)."""
+        if isinstance(code, frozenset):
+            each = [self._line_bounds(c) for c in code]
+            return tuple((min(b[k][0] for b in each), max(b[k][1] for b in each)) for k in range(self.p))
+        if code == FREE:
+            return ((-INF, INF),) * self.p
+        if code == 0:
+            return ((0.0, 0.0),) * self.p
+        return tuple((-INF, 0.0) if sk > 0 else (0.0, INF) for sk in self.model.signs(code))
 
     def set_direction(self, i) -> None:
         """Disturbance direction R^(-1/2) l_i of the direction set, or any 6-vector given as such."""
@@ -124,7 +132,7 @@ class ForceLP:
             self.lp.set_col_bounds(self.zeta, lo, hi)
             self._zeta_bounds = (lo, hi)
 
-    def solve(self, where: str, cap: float = INF):
+    def solve(self, where, cap: float = INF):
         """z_ij for the current pattern and direction: (value, x, capped, certificate).
 
         With a finite ``cap`` (zeta <= cap), ``capped`` is true when the value reaches it: the
@@ -144,6 +152,13 @@ class ForceLP:
         if sol.status == UNBOUNDED:
             return INF, None, False, None
         return -INF, None, False, None
+
+    def at(self, where: str, zeta: float):
+        """A solution with zeta fixed (for a least-friction model: the one with the least
+        friction), or None when there is none."""
+        self._set_zeta(zeta, zeta)
+        sol = self.lp.solve(where)
+        return sol.x if sol.status == OPTIMAL else None
 
     def certificate(self, sol):
         """A dual solution of LP (34) as a bound that holds for other patterns and directions.
@@ -231,7 +246,7 @@ class ColumnForceLP(ForceLP):
     code 0, all for FREE), and no tangent row is needed. Same values as ForceLP, smaller LPs.
     """
 
-    def __init__(self, model: ContactModel):
+    def __init__(self, model: ContactModel, least_friction: bool = False):
         self.model = model
         m = model.size
         self.p = model.line_count
@@ -256,7 +271,11 @@ class ColumnForceLP(ForceLP):
             a[6 + r, self.cols_of[i]] = self.vectors[self.cols_of[i]] @ model.normal[i]
         rhs = np.concatenate([-model.q_known, model.commanded_force[force]])
         cost = np.zeros(nk + 1)
-        cost[self.zeta] = 1.0
+        if least_friction:  # minimize sum_c |tangential part of column c| k_c, zeta fixed by bounds
+            normal = model.normal[self.owner]
+            cost[:nk] = -np.linalg.norm(self.vectors - np.sum(self.vectors * normal, axis=1)[:, None] * normal, axis=1)
+        else:
+            cost[self.zeta] = 1.0
         self.lp = LinearProgram(cost, a, rhs, rhs, np.concatenate([np.zeros(nk), [-INF]]), np.full(nk + 1, INF),
                                 maximize=True)
         self.matrix = a
@@ -279,6 +298,7 @@ class ColumnForceLP(ForceLP):
                     ok = (np.array(model.signs(c))[None, :] * along <= 1e-12).all(axis=1)
                 self.allowed[(int(i), c)] = ok
         self._codes = {int(i): FREE for i in np.flatnonzero(~model.sliding)}
+        self._code_columns = {i: np.array([self.allowed[(i, c)] for c in codes[1:]]) for i in self._codes}
         self._direction = None
         self._zeta_bounds = (-INF, INF)
 
@@ -309,39 +329,29 @@ class ColumnForceLP(ForceLP):
                 continue
             self._codes[i] = code
             cols.extend(self.cols_of[i].tolist())
-            hi.extend(np.where(self.allowed[(i, code)], INF, 0.0).tolist())
+            hi.extend(np.where(self._allows(i, code), INF, 0.0).tolist())
         if cols:
             self.lp.set_cols_bounds(cols, np.zeros(len(cols)), hi)
+
+    def _allows(self, i, code) -> np.ndarray:
+        """Columns of contact i that a code allows; a frozenset of codes allows every column one
+        of them allows (their cones' hull: a relaxation)."""
+        key = (i, code)
+        if key not in self.allowed:
+            self.allowed[key] = np.logical_or.reduce([self.allowed[(i, c)] for c in code])
+        return self.allowed[key]
 
     def certificate(self, sol):
         """Row multipliers y with zero reduced cost on zeta bound zeta by y . b for every pattern
         that allows no column of positive reduced cost (and, scaled, for other directions)."""
         now = np.ones(self.zeta, dtype=bool)
         for i, code in self._codes.items():
-            now[self.cols_of[i]] = self.allowed[(i, code)]
+            now[self.cols_of[i]] = self._allows(i, code)
         checked = self._checked_duals(sol, now)
         if checked is None:
             return None
         y, red, value = checked
         return red[: self.zeta] > 1e-7 * max(1.0, float(np.max(np.abs(y)))), y[:6].copy(), value
-        a = self.matrix
-        cost = np.zeros(a.shape[1])
-        cost[self.zeta] = 1.0
-        scale = max(1.0, float(np.max(np.abs(sol.row_dual))))
-        tol = 1e-7 * scale
-        now = np.ones(self.zeta, dtype=bool)
-        for i, code in self._codes.items():
-            now[self.cols_of[i]] = self.allowed[(i, code)]
-        for sign in (1.0, -1.0):
-            y = sign * sol.row_dual
-            red = cost - a.T @ y
-            if abs(red[self.zeta]) > tol or np.max(red[: self.zeta][now], initial=0.0) > tol:
-                continue
-            value = float(y @ self.fixed_rhs)
-            if abs(value - sol.objective) > 1e-6 * max(1.0, abs(value)):
-                continue
-            return red[: self.zeta] > tol, y[:6].copy(), value
-        return None
 
     def coverage_table(self, patterns):
         return np.array(patterns, dtype=np.int64).reshape(len(patterns), self.model.size)
@@ -349,21 +359,27 @@ class ColumnForceLP(ForceLP):
     def covers(self, cert, table) -> np.ndarray:
         positive = cert[0]
         out = np.ones(table.shape[0], dtype=bool)
-        for i in self._codes:
+        for i, by_code in self._code_columns.items():
             bad = positive[self.cols_of[i]]
-            if not bad.any():
-                continue
-            fine = [c for c in range(len(self.model.sectors) + 1) if not (self.allowed[(i, c)] & bad).any()]
-            out &= np.isin(table[:, i], fine)
+            if bad.any():
+                out &= ~(by_code & bad).any(axis=1)[table[:, i]]  # codes allowing a bad column
         return out
 
     def contact_forces(self, x) -> np.ndarray:
-        return np.array([self.vectors[c].T @ x[c] for c in self.cols_of])
+        out = np.zeros((self.model.size, 3))
+        np.add.at(out, self.owner, self.vectors * x[: self.zeta, None])
+        return out
 
 
 def force_lp(model: ContactModel) -> ForceLP:
     """LP (34) for a model: in column bounds where the pyramid's edges allow, else in rows."""
     return ColumnForceLP(model) if ColumnForceLP.applies(model) else ForceLP(model)
+
+
+def least_friction_lp(model: ContactModel) -> ColumnForceLP | None:
+    """The constraints of LP (34) with zeta fixed and the least total friction as objective
+    (column layout only; None where it does not apply)."""
+    return ColumnForceLP(model, least_friction=True) if ColumnForceLP.applies(model) else None
 
 
 def _slack(v: float) -> float:
@@ -500,11 +516,11 @@ def _exhaustive(model):
         cells = {}
         for i in range(n):
             lp.set_direction(i)
-            v, x, _, _ = lp.solve(f"LP (34) for pattern [{describe(model, p)}], direction {i}")
+            v, x, _, _ = lp.solve(lambda p=p, i=i: f"LP (34) for pattern [{describe(model, p)}], direction {i}")
             values[j, i] = v
             solutions[(j, i)] = x
             cells[i] = value_text(v)
-        eq, _ = lp.equilibrium(f"the equilibrium LP of pattern [{describe(model, p)}]")
+        eq, _ = lp.equilibrium(lambda p=p: f"the equilibrium LP of pattern [{describe(model, p)}]")
         any_eq |= eq
         rows.append(PatternRow(p, "feasible", p in maximal, eq, cells))
     for p, depth in en.infeasible:
@@ -529,30 +545,37 @@ class _Admission:
     """Which patterns admit a given force solution (their sign constraints hold at it)."""
 
     def __init__(self, model, patterns):
-        self.model = model
-        m = model.size
-        req = np.full((len(patterns), m, model.line_count), 2, dtype=np.int8)  # 2: unconstrained
-        for j, p in enumerate(patterns):
-            for i in np.flatnonzero(~model.sliding):
-                req[j, i] = model.signs(p[i])
-        self.req = req
+        self.codes = np.array(patterns, dtype=np.intp).reshape(len(patterns), model.size)
+        self.sector_signs = np.array(model.sectors, dtype=np.int8).reshape(len(model.sectors), model.line_count)
+        self.sliding = model.sliding
+        self.contacts = np.arange(model.size)[None, :]
+
+    def code_holds(self, friction) -> np.ndarray:
+        """(contacts, codes): does code c's constraint hold at contact i's friction components?
+        Code 0 needs no friction; a sector code friction against its signs (eq. 29); contacts
+        in actual sliding have no constraint."""
+        slack = tolerances.FRICTION_SIGN_SLACK * max(1.0, float(np.max(np.abs(friction), initial=0.0)))
+        at_most = friction <= slack  # (contacts, p)
+        at_least = friction >= -slack
+        sector = np.where(self.sector_signs[None] > 0, at_most[:, None, :], at_least[:, None, :]).all(axis=2)
+        ok = np.concatenate([(at_most & at_least).all(axis=1)[:, None], sector], axis=1)
+        ok[self.sliding] = True
+        return ok
 
     def holds(self, friction, among=None) -> np.ndarray:
         """(patterns, contacts): does each contact's sign constraint hold at ``friction``?"""
-        slack = tolerances.FRICTION_SIGN_SLACK * max(1.0, float(np.max(np.abs(friction))))
-        zero = np.abs(friction) <= slack
-        pos = friction <= slack
-        neg = friction >= -slack
-        req = self.req if among is None else self.req[among]
-        ok = np.where(req == 0, zero, np.where(req == 1, pos, np.where(req == -1, neg, True)))
-        return ok.all(axis=2)
+        codes = self.codes if among is None else self.codes[among]
+        return self.code_holds(friction)[self.contacts, codes]
+
+    def all(self, friction, among=None) -> np.ndarray:
+        """Every pattern (of ``among``, default all) whose sign constraints hold, in order."""
+        hit = np.flatnonzero(self.holds(friction, among).all(axis=1))
+        return hit if among is None else np.asarray(among)[hit]
 
     def first(self, friction, among=None) -> int | None:
         """The first pattern (of ``among``, default all) whose sign constraints hold."""
-        hit = np.flatnonzero(self.holds(friction, among).all(axis=1))
-        if not len(hit):
-            return None
-        return int(hit[0]) if among is None else int(among[hit[0]])
+        hit = self.all(friction, among)
+        return int(hit[0]) if len(hit) else None
 
 
 def _friction_components(model, forces):
@@ -602,46 +625,59 @@ class _Certificates:
         return np.where(covers, per[:, None], INF).min(axis=0)
 
 
+NEAREST = 2  # patterns closest to an unadmitted least-friction point, tried before branching
 RECENT_WINNERS = 3  # patterns tried first in each direction, most recent winner first
+
+
+_CODE_SETS: dict = {}
+
+
+def _code_set(bits: int):
+    """The code whose bit is the only one set in ``bits``, or the frozenset of those set."""
+    codes = [c for c in range(bits.bit_length()) if bits >> c & 1]
+    _CODE_SETS[bits] = codes[0] if len(codes) == 1 else frozenset(codes)
+    return _CODE_SETS[bits]
 
 
 class _DirectionSearch:
     """max_j z_ij for one direction by branch and bound over groups of maximal patterns.
 
-    A group's relaxation keeps the codes its patterns share and frees the rest (FREE), so its
-    LP value bounds all of them. zeta is capped at Z: the search stops as soon as one pattern
-    reaches Z (the direction cannot lower the minimum); otherwise it returns the exact max.
-    Groups are split on the contact whose codes the relaxed solution violates most.
+    A group's relaxation allows at each contact every friction its patterns allow there (one
+    code, or the hull of several), so its LP value bounds all of them. zeta is capped at Z: the
+    search stops as soon as one pattern reaches Z (the direction cannot lower the minimum);
+    otherwise it returns the exact max. Groups are split on the contact whose codes the relaxed
+    solution violates most.
     """
 
-    def __init__(self, model, lp, patterns, codes, certs, direction, z, last_win, cells, admission,
-                 relaxed_cells, winner_lp=None):
-        self.model, self.lp, self.patterns, self.codes = model, lp, patterns, codes
-        self.winner_lp = winner_lp  # a second model that keeps the winner's pattern (cheap re-solves)
-        self.admission, self.relaxed_cells = admission, relaxed_cells
+    def __init__(self, ps, direction, z, cells, relaxed_cells):
+        self.model, self.lp, self.patterns, self.codes = ps.model, ps.lp, ps.patterns, ps.codes
+        self.code_bits = ps.code_bits
+        self.winner_lp = ps.winner_lp  # keeps the winner's pattern (cheap re-solves)
+        self.probe_lp = ps.probe_lp  # least friction at zeta = Z (see _probe), or None
+        self.admission, self.relaxed_cells = ps.admission, relaxed_cells
         # the disturbance direction: an index of the direction set, or a vector R^(-1/2) l
         indexed = isinstance(direction, (int, np.integer))
         self.d = direction if indexed else np.asarray(direction, dtype=float)
-        self.vector = lp.directions[direction] if indexed else self.d
-        self.certs, self.i, self.z, self.upper = certs, direction if indexed else "given", z, INF
-        self.last_win, self.cells = last_win, cells
-        self.eligible = np.flatnonzero(~model.sliding)
+        self.vector = self.lp.directions[direction] if indexed else self.d
+        self.certs, self.i, self.z, self.upper = ps.certs, direction if indexed else "given", z, INF
+        self.last_win, self.cells = ps.last_win, cells
+        self.eligible = np.flatnonzero(~self.model.sliding)
         self.best, self.best_j, self.best_x = -INF, None, None
-        self.bound = certs.bounds(self.vector)
-        self.solved = set()
+        self.bound = self.certs.bounds(self.vector)
+        self.solved = np.zeros(len(self.patterns), dtype=bool)
 
     def _done(self) -> bool:
         return self.best >= self.z - _slack(self.z) if self.z < INF else self.best == INF
 
     def _leaf(self, j, lp=None):
-        if j in self.solved:
+        if self.solved[j]:
             return
-        self.solved.add(j)
+        self.solved[j] = True
         lp = lp or self.lp
         lp.set_pattern(self.patterns[j])
         lp.set_direction(self.d)
         v, x, capped, cert = lp.solve(
-            f"LP (34) for pattern [{describe(self.model, self.patterns[j])}], direction {self.i}", cap=self.z)
+            lambda: f"LP (34) for pattern [{describe(self.model, self.patterns[j])}], direction {self.i}")
         self.cells[j][self.i] = value_text(v, capped)
         if self.best_j is None or v > self.best:
             self.best, self.best_j, self.best_x = v, j, x
@@ -656,15 +692,35 @@ class _DirectionSearch:
         """LP value and solution of a group's relaxation (its shared codes, the rest FREE).
 
         ``cap`` is True for Z, False for none, or a number."""
-        g = self.codes[group]
-        shared = np.where((g == g[0]).all(axis=0), g[0], FREE)
-        self.lp.set_pattern(tuple(int(c) for c in shared))
+        self.lp.set_pattern(self._shared(group))
         self.lp.set_direction(self.d)
         limit = (self.z if cap else INF) if isinstance(cap, bool) else cap
         v, x, capped, cert = self.lp.solve(f"a relaxation of {len(group)} patterns, direction {self.i}",
                                            cap=limit)
         self._learn(cert)
         return v, x, capped
+
+    def _shared(self, group):
+        """The group's relaxation: per contact its patterns' one code, or the set of them."""
+        present = np.bitwise_or.reduce(self.code_bits[group], axis=0)
+        return tuple(_CODE_SETS.get(int(b)) or _code_set(int(b)) for b in present)
+
+    def _probe(self, group):
+        """Does the group's relaxation hold zeta = Z, and which pattern admits its solution with
+        the least friction? Returns (feasible, pattern index or None, x).
+
+        Zero friction meets every sign constraint, so the least-friction point is the one most
+        patterns admit; a pattern that admits it attains Z. Infeasible at Z says nothing by
+        itself (all feasible zeta may lie above Z): the caller then solves the relaxation."""
+        self.probe_lp.set_pattern(self._shared(group))
+        self.probe_lp.set_direction(self.d)
+        x = self.probe_lp.at(f"the least-friction point of a relaxation, direction {self.i}", self.z)
+        if x is None:
+            return False, None, None
+        hits = self.admission.all(_friction_components(self.model, self.probe_lp.contact_forces(x)), group)
+        if not len(hits):
+            return True, None, x
+        return True, int(hits[np.argmax(self.last_win[hits])]), x  # the most recent winner among them
 
     def _split(self, group, x):
         """Split a group on one contact where its patterns differ."""
@@ -676,42 +732,69 @@ class _DirectionSearch:
             k = max(differ, key=lambda k: violated[k])
         else:
             k = max(differ, key=lambda k: len(set(g[:, k].tolist())))
-        parts = {}
-        for j in group:
-            parts.setdefault(int(self.codes[j, k]), []).append(j)
-        return list(parts.values())
+        codes, first = np.unique(g[:, k], return_index=True)
+        return [group[g[:, k] == c] for c in codes[np.argsort(first)]]  # in order of appearance
 
-    def run(self, winner_first: bool = True):
-        """Returns (best value, its pattern, its solution, reached Z, upper bound, first try).
+    def _may_beat(self, group) -> np.ndarray:
+        """Which patterns of a group are unsolved and may beat the best value (their bounds)."""
+        bound = self.bound[group]
+        beats = bound > -INF if self.best == -INF else bound > self.best + _slack(self.best)
+        return beats & ~self.solved[group]
 
-        The first try is the most recent winner or the root relaxation (the codes all patterns
-        share, the rest relaxed, capped at Z, attained when a pattern admits its optimum);
-        ``first try`` says which of them ended the search alone ("winner", "root" or None).
-        """
-        everyone = list(range(len(self.patterns)))
-        if not everyone:
-            return -INF, None, None, False, -INF, None
+    def _first_tries(self, order):
+        """The cheap tries before branch and bound, in ``order``: "probe" (the least-friction
+        point of the root relaxation at zeta = Z, when some pattern admits it; else the LPs of
+        the NEAREST patterns, those it violates at the fewest contacts) and "winners" (the
+        most recent winners' own LPs). Returns the try that reached Z, or None, and the tries
+        made."""
+        made = []
         recent = [int(j) for j in np.argsort(-self.last_win, kind="stable")[:RECENT_WINNERS]
                   if self.last_win[j] > 0]
-        winner = recent[0] if recent else None
-        if winner_first:
-            for k, j in enumerate(recent):
-                self._leaf(j, self.winner_lp if k == 0 else None)
-                if self._done():
-                    return self.best, self.best_j, self.best_x, True, self.upper, "winner"
-        heap = [(-INF, 0, everyone)]
+        for step in order:
+            if step == "probe" and self.probe_lp is not None and self.z < INF:
+                made.append(step)
+                _, j, x = self._probe(np.arange(len(self.patterns)))
+                if j is not None:
+                    self.best, self.best_j, self.best_x = self.z, j, x
+                    self.cells[j][self.i] = value_text(self.z, True) + " (least-friction point admitted)"
+                    return step, made
+                if x is not None:
+                    phi = _friction_components(self.model, self.probe_lp.contact_forces(x))
+                    miss = (~self.admission.holds(phi)).sum(axis=1).astype(float)
+                    miss -= 0.5 * self.last_win / max(self.last_win.max(), 1.0)
+                    for j in np.argsort(miss, kind="stable")[:NEAREST]:
+                        self._leaf(int(j))
+                        if self._done():
+                            return step, made
+            elif step == "winners" and recent:
+                made.append(step)
+                for k, j in enumerate(recent):
+                    self._leaf(j, self.winner_lp if k == 0 else None)
+                    if self._done():
+                        return step, made
+        return None, made
+
+    def run(self, order=("winners", "probe")):
+        """Returns (best value, its pattern, its solution, reached Z, upper bound, first tries):
+        the first tries in ``order`` (see _first_tries), then a best-first branch and bound whose
+        root is the relaxation of every pattern. ``first tries`` is (the try that reached Z or
+        None, the tries made)."""
+        if not self.patterns:
+            return -INF, None, None, False, -INF, (None, [])
+        tries = self._first_tries(order)
+        if tries[0] is not None:
+            return self.best, self.best_j, self.best_x, True, self.upper, tries
+        heap = [(-INF, 0, np.arange(len(self.patterns)))]
         tick = 0
-        first = None
         while heap and not self._done():
             neg, _, group = heapq.heappop(heap)
             if not _beats(-neg, self.best):
                 continue
-            group = [j for j in group if _beats(self.bound[j], self.best)]
-            group = [j for j in group if j not in self.solved]
-            if not group:
+            group = group[self._may_beat(group)]
+            if not len(group):
                 continue
             if len(group) == 1:
-                self._leaf(group[0])
+                self._leaf(int(group[0]))
                 if tick == 0:
                     self.upper = self.best
                 continue
@@ -739,13 +822,7 @@ class _DirectionSearch:
                     for part in self._split(group, x):
                         heapq.heappush(heap, (-bound, tick, part))
                         tick += 1
-            if tick <= 2 and self._done():
-                first = "root"
-            elif tick <= 2 and winner is not None and not winner_first and winner not in self.solved:
-                self._leaf(winner, self.winner_lp)
-                if self._done():
-                    first = "winner"
-        return self.best, self.best_j, self.best_x, self._done(), self.upper, first
+        return self.best, self.best_j, self.best_x, self._done(), self.upper, tries
 
 
 class PatternSearch:
@@ -762,14 +839,16 @@ class PatternSearch:
         self.patterns = list(self.enumeration.maximal)
         self.lp = force_lp(model)
         self.winner_lp = force_lp(model)  # keeps the winner's pattern: cheap re-solves
+        self.probe_lp = least_friction_lp(model)  # least friction at zeta = Z
         self.admission = _Admission(model, self.patterns)
         self.certs = _Certificates(self.lp, self.patterns)
         self.codes = np.array(self.patterns, dtype=np.int8).reshape(len(self.patterns), model.size)
+        self.code_bits = np.left_shift(1, self.codes.astype(np.int64))  # bit c for code c
         self.cells = {j: {} for j in range(len(self.patterns))}
         self.relaxed_cells = {}
         self.last_win = np.zeros(len(self.patterns))  # larger: won more recently
         self.clock = 1.0
-        self.tries = {"winner": 0, "root": 0}  # which first try ended a search alone
+        self.tries = {"winners": [0, 0], "probe": [0, 0]}  # first tries: [made, reached Z]
         # equilibrium with no disturbance
         self.lp.set_pattern(None)
         self.relaxed_equilibrium, _ = self.lp.equilibrium("the equilibrium LP without static-friction constraints")
@@ -778,7 +857,7 @@ class PatternSearch:
         if self.relaxed_equilibrium:
             for j, p in enumerate(self.patterns):
                 self.lp.set_pattern(p)
-                ok, _ = self.lp.equilibrium(f"the equilibrium LP of pattern [{describe(model, p)}]")
+                ok, _ = self.lp.equilibrium(lambda p=p: f"the equilibrium LP of pattern [{describe(model, p)}]")
                 self.equilibrium_of[j] = ok
                 if ok:
                     self.equilibrium_pattern = j
@@ -787,20 +866,25 @@ class PatternSearch:
 
     @property
     def lp_solves(self) -> int:
-        return self.lp.solves + self.winner_lp.solves + self.enumeration.lp_solves
+        return self.force_lp_solves + self.enumeration.lp_solves
+
+    @property
+    def force_lp_solves(self) -> int:
+        return self.lp.solves + self.winner_lp.solves + (self.probe_lp.solves if self.probe_lp else 0)
 
     def direction(self, i, cap: float = INF):
         """max_j z_ij along direction ``i`` (an index, or a vector R^(-1/2) l), stopping as soon
         as a pattern reaches ``cap``. Returns (value, pattern index, solution, reached, upper)."""
-        search = _DirectionSearch(self.model, self.lp, self.patterns, self.codes, self.certs, i, cap,
-                                  self.last_win, self.cells if isinstance(i, (int, np.integer)) else
-                                  {j: {} for j in range(len(self.patterns))}, self.admission,
-                                  self.relaxed_cells if isinstance(i, (int, np.integer)) else {},
-                                  self.winner_lp)
-        best, best_j, best_x, reached, upper, first = search.run(self.tries["winner"] >= self.tries["root"])
+        indexed = isinstance(i, (int, np.integer))
+        search = _DirectionSearch(self, i, cap, self.cells if indexed else {j: {} for j in range(len(self.patterns))},
+                                  self.relaxed_cells if indexed else {})
+        rate = {k: (hit + 1) / (made + 2) for k, (made, hit) in self.tries.items()}
+        best, best_j, best_x, reached, upper, (first, made) = search.run(sorted(rate, key=lambda k: -rate[k]))
+        for k in made:
+            self.tries[k][0] += 1
         if first:
-            self.tries[first] += 1
-        if best_j is not None:
+            self.tries[first][1] += 1
+        if best_j is not None and first != "probe":  # a probe's pattern is one of many
             self.clock += 1.0
             self.last_win[best_j] = self.clock
         return best, best_j, best_x, reached, upper
@@ -817,10 +901,12 @@ def _fast(model):
     - Only maximal patterns can attain the max in eq. (33): a sub-pattern's force set lies in
       its extension's (zero friction meets any sign constraint). They come from the flats of
       the velocity arrangement, without LPs (kinematics.maximal_by_flats).
-    - Z is the smallest value known to be attained by some direction. zeta is capped at Z, and
-      a direction stops as soon as one pattern reaches it: the most recent winners first, then
-      a branch and bound over groups of patterns (_DirectionSearch), whose root is the relaxed
-      LP of reference [10] with the codes every pattern shares.
+    - Z is the smallest value known to be attained by some direction. A direction stops as soon
+      as one pattern reaches Z. First tries: the most recent winners, and the least-friction
+      point at zeta = Z of the relaxation of every pattern (zero friction meets every sign
+      constraint, so some pattern often admits it), whichever has reached Z more often first.
+      Then a branch and bound over groups of patterns (_DirectionSearch), whose root is the
+      relaxed LP of reference [10] with the codes every pattern shares.
     - Every solved LP leaves a dual bound that holds for all patterns whose tangent bounds it
       uses, in every direction (scaled); directions are taken in the order of these bounds.
     - Once Z <= 0 and some pattern holds the object with no disturbance, every remaining
@@ -856,7 +942,7 @@ def _fast(model):
 
     en = ps.enumeration
     counts = _enumeration_counts(en)
-    counts["force_lp_solves"] = ps.lp.solves + ps.winner_lp.solves
+    counts["force_lp_solves"] = ps.force_lp_solves
     counts["lp_solves"] = ps.lp_solves
     minimax = z if n else INF
     pat, forces = None, None
