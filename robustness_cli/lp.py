@@ -73,13 +73,15 @@ class LinearProgram:
     """
 
     def __init__(self, cost, matrix, row_lower, row_upper, col_lower, col_upper,
-                 maximize: bool = False, want_dual_ray: bool = False):
+                 maximize: bool = False, want_dual_ray: bool = False, primal: bool = False):
         import highspy
 
         self._hs = highspy
         a = np.asarray(matrix, dtype=float)
         self.num_row, self.num_col = a.shape
         self.want_dual_ray = want_dual_ray
+        # the dual simplex suits changed bounds; the primal one changed columns of the matrix
+        self._strategy = 4 if primal else 1
         self.solves = 0
         h = _highs()
         inf = highspy.kHighsInf
@@ -111,6 +113,7 @@ class LinearProgram:
         h.setOptionValue("threads", 1)
         # These LPs are small and re-solved warm; presolve would only cost time and hide rays.
         h.setOptionValue("presolve", "off")
+        h.setOptionValue("simplex_strategy", self._strategy)
 
     # -- changes between solves ------------------------------------------------------------
     def set_row_bounds(self, rows, lower, upper) -> None:
@@ -137,8 +140,9 @@ class LinearProgram:
         """Solve and map the HiGHS model status to optimal, unbounded or infeasible.
 
         "Unbounded or infeasible" is resolved by a feasibility solve with a zero objective. An
-        unknown status or a numerical failure is retried from a cold start, then with the
-        primal simplex, then with the interior point method; when every attempt fails,
+        unknown status or a numerical failure is retried from a cold start, then with the other
+        simplex (primal for a dual model, dual for a primal one), then with the interior point
+        method; when every attempt fails,
         SolverError names ``where`` (a text, or a function making it, called only then). The
         objective is read only from an optimal solve.
         """
@@ -154,7 +158,7 @@ class LinearProgram:
                 if status == HS.kOptimal:
                     sol = self._h.getSolution()
                     x = np.asarray(sol.col_value, dtype=float)
-                    objective = float(self._h.getInfo().objective_function_value)
+                    objective = float(self._h.getObjectiveValue())
                     if np.all(np.isfinite(x)) and np.isfinite(objective):
                         return Solution(OPTIMAL, objective, x, None, np.asarray(sol.row_dual, dtype=float))
                 elif status == HS.kUnbounded:
@@ -195,11 +199,11 @@ class LinearProgram:
             return
         self._h.clearSolver()
         if attempt == "primal":
-            self._h.setOptionValue("simplex_strategy", 4)
+            self._h.setOptionValue("simplex_strategy", 4 if self._strategy != 4 else 1)
         elif attempt == "ipm":
             self._h.setOptionValue("solver", "ipm")
 
     def _restore(self, attempt) -> None:
         if attempt in ("primal", "ipm"):
-            self._h.setOptionValue("simplex_strategy", 1)
+            self._h.setOptionValue("simplex_strategy", self._strategy)
             self._h.setOptionValue("solver", "choose")

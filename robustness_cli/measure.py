@@ -37,7 +37,7 @@ class ForceLP:
     one row n_i . C_i k_i per finger in force mode (eq. 4).
     """
 
-    def __init__(self, model: ContactModel):
+    def __init__(self, model: ContactModel, primal: bool = False):
         self.model = model
         m = model.size
         sizes = [e.shape[0] for e in model.edges]
@@ -70,7 +70,7 @@ class ForceLP:
         cost[self.zeta] = 1.0
         col_lo = np.concatenate([np.zeros(nk), [-INF]])
         col_hi = np.full(nk + 1, INF)
-        self.lp = LinearProgram(cost, a, lo, hi, col_lo, col_hi, maximize=True)
+        self.lp = LinearProgram(cost, a, lo, hi, col_lo, col_hi, maximize=True, primal=primal)
         self.matrix = a
         self.fixed_rhs = lo  # equilibrium and force rows are equalities; tangent rows get 0 bounds
         self.tangent_rows = np.array(sorted(r + c for r in self.tangent_row.values() for c in range(p)), dtype=int)
@@ -132,13 +132,14 @@ class ForceLP:
             self.lp.set_col_bounds(self.zeta, lo, hi)
             self._zeta_bounds = (lo, hi)
 
-    def solve(self, where, cap: float = INF):
+    def solve(self, where, cap: float = INF, certify: bool = True):
         """z_ij for the current pattern and direction: (value, x, capped, certificate).
 
         With a finite ``cap`` (zeta <= cap), ``capped`` is true when the value reaches it: the
         true value is then at least ``cap``. A capped LP that is infeasible only because every
         feasible zeta lies above the cap is solved again without it. ``certificate`` is a dual
-        bound (see :meth:`certificate`) when the value is finite and below the cap.
+        bound (see :meth:`certificate`) when the value is finite and below the cap, and
+        ``certify`` asks for it.
         """
         self._set_zeta(-INF, cap)
         sol = self.lp.solve(where)
@@ -148,7 +149,7 @@ class ForceLP:
         if sol.status == OPTIMAL:
             if cap < INF and sol.objective >= cap - _slack(cap):
                 return cap, sol.x, True, None
-            return sol.objective, sol.x, False, self.certificate(sol)
+            return sol.objective, sol.x, False, self.certificate(sol) if certify else None
         if sol.status == UNBOUNDED:
             return INF, None, False, None
         return -INF, None, False, None
@@ -230,6 +231,10 @@ class ForceLP:
         self._set_zeta(-INF, INF)
         return sol.status == OPTIMAL, sol.x
 
+    def friction(self, x) -> np.ndarray:
+        """(M, p): the friction components t_ik . f_i along each contact's sign lines."""
+        return np.einsum("mkj,mj->mk", self.model.lines, self.contact_forces(x))
+
     def contact_forces(self, x) -> np.ndarray:
         """f_i = C_i k_i for every contact (eq. 2), (M, 3)."""
         m = self.model
@@ -246,7 +251,7 @@ class ColumnForceLP(ForceLP):
     code 0, all for FREE), and no tangent row is needed. Same values as ForceLP, smaller LPs.
     """
 
-    def __init__(self, model: ContactModel, least_friction: bool = False):
+    def __init__(self, model: ContactModel, least_friction: bool = False, primal: bool = False):
         self.model = model
         m = model.size
         self.p = model.line_count
@@ -277,7 +282,7 @@ class ColumnForceLP(ForceLP):
         else:
             cost[self.zeta] = 1.0
         self.lp = LinearProgram(cost, a, rhs, rhs, np.concatenate([np.zeros(nk), [-INF]]), np.full(nk + 1, INF),
-                                maximize=True)
+                                maximize=True, primal=primal)
         self.matrix = a
         self.fixed_rhs = rhs
         self.fixed_rows = np.arange(a.shape[0])
@@ -299,6 +304,14 @@ class ColumnForceLP(ForceLP):
                 self.allowed[(int(i), c)] = ok
         self._codes = {int(i): FREE for i in np.flatnonzero(~model.sliding)}
         self._code_columns = {i: np.array([self.allowed[(i, c)] for c in codes[1:]]) for i in self._codes}
+        # contact forces and friction components as linear maps of the columns
+        self._force_map = np.zeros((3 * m, nk))
+        for r in range(3):
+            self._force_map[3 * self.owner + r, np.arange(nk)] = self.vectors[:, r]
+        self._friction_map = np.zeros((m * self.p, nk))
+        for k in range(self.p):
+            self._friction_map[self.p * self.owner + k, np.arange(nk)] = np.einsum(
+                "cj,cj->c", model.lines[self.owner, k], self.vectors)
         self._direction = None
         self._zeta_bounds = (-INF, INF)
 
@@ -366,20 +379,19 @@ class ColumnForceLP(ForceLP):
         return out
 
     def contact_forces(self, x) -> np.ndarray:
-        out = np.zeros((self.model.size, 3))
-        np.add.at(out, self.owner, self.vectors * x[: self.zeta, None])
-        return out
+        return (self._force_map @ x[: self.zeta]).reshape(-1, 3)
+
+    def friction(self, x) -> np.ndarray:
+        return (self._friction_map @ x[: self.zeta]).reshape(self.model.size, self.p)
 
 
-def force_lp(model: ContactModel) -> ForceLP:
-    """LP (34) for a model: in column bounds where the pyramid's edges allow, else in rows."""
-    return ColumnForceLP(model) if ColumnForceLP.applies(model) else ForceLP(model)
-
-
-def least_friction_lp(model: ContactModel) -> ColumnForceLP | None:
-    """The constraints of LP (34) with zeta fixed and the least total friction as objective
-    (column layout only; None where it does not apply)."""
-    return ColumnForceLP(model, least_friction=True) if ColumnForceLP.applies(model) else None
+def force_lp(model: ContactModel, primal: bool = False, columns: bool | None = None) -> ForceLP:
+    """LP (34) for a model: in column bounds where the pyramid's edges allow (``columns``, found
+    out when None), else in rows. ``primal`` for a model re-solved mostly after direction
+    changes (a column of the matrix)."""
+    if columns is None:
+        columns = ColumnForceLP.applies(model)
+    return ColumnForceLP(model, primal=primal) if columns else ForceLP(model, primal)
 
 
 def _slack(v: float) -> float:
@@ -475,7 +487,7 @@ def _status(minimax, equilibrium):
 
 
 def _relaxed(model, search):
-    lp = force_lp(model)
+    lp = force_lp(model, primal=True)  # only the direction changes between solves
     lp.set_pattern(None)
     n = len(model.directions)
     values = np.empty(n)
@@ -483,7 +495,8 @@ def _relaxed(model, search):
     cells = {}
     for i in range(n):
         lp.set_direction(i)
-        values[i], xs[i], _, _ = lp.solve(f"LP (34) without static-friction constraints, direction {i}")
+        values[i], xs[i], _, _ = lp.solve(f"LP (34) without static-friction constraints, direction {i}",
+                                          certify=False)
         cells[i] = value_text(values[i])
     eq, _ = lp.equilibrium("the equilibrium LP without static-friction constraints")
     crit = int(np.argmin(values))
@@ -548,7 +561,8 @@ class _Admission:
         self.codes = np.array(patterns, dtype=np.intp).reshape(len(patterns), model.size)
         self.sector_signs = np.array(model.sectors, dtype=np.int8).reshape(len(model.sectors), model.line_count)
         self.sliding = model.sliding
-        self.contacts = np.arange(model.size)[None, :]
+        self.width = 1 + len(model.sectors)  # codes 0..2p
+        self.flat = np.arange(model.size)[None, :] * self.width + self.codes  # into code_holds(...).ravel()
 
     def code_holds(self, friction) -> np.ndarray:
         """(contacts, codes): does code c's constraint hold at contact i's friction components?
@@ -564,8 +578,8 @@ class _Admission:
 
     def holds(self, friction, among=None) -> np.ndarray:
         """(patterns, contacts): does each contact's sign constraint hold at ``friction``?"""
-        codes = self.codes if among is None else self.codes[among]
-        return self.code_holds(friction)[self.contacts, codes]
+        flat = self.flat if among is None else self.flat[among]
+        return self.code_holds(friction).ravel()[flat]
 
     def all(self, friction, among=None) -> np.ndarray:
         """Every pattern (of ``among``, default all) whose sign constraints hold, in order."""
@@ -578,10 +592,6 @@ class _Admission:
         return int(hit[0]) if len(hit) else None
 
 
-def _friction_components(model, forces):
-    return np.einsum("mkj,mj->mk", model.lines, forces)
-
-
 class _Certificates:
     """Dual bounds from solved LPs (34), applied to every maximal pattern and direction."""
 
@@ -592,24 +602,19 @@ class _Certificates:
         self.eq = np.zeros((0, 6))
         self.value = np.zeros(0)
         self.covers = np.zeros((0, len(patterns)), dtype=bool)
+        # upper bound on max_j z_ij per direction of the set, from certificates covering every pattern
+        self.global_bound = np.full(len(lp.directions), INF)
 
     def add(self, cert) -> None:
         _, y_eq, value = cert
+        covers = self.lp.covers(cert, self.table)
         self.eq = np.vstack([self.eq, y_eq])
         self.value = np.append(self.value, value)
-        self.covers = np.vstack([self.covers, self.lp.covers(cert, self.table)])
-
-    def global_bounds(self, directions) -> np.ndarray:
-        """Upper bound on max_j z_ij for each of several directions, from the certificates
-        that cover every pattern (inf where none applies)."""
-        full = self.covers.all(axis=1) if len(self.value) else np.zeros(0, bool)
-        if not full.any():
-            return np.full(len(directions), INF)
-        alpha = self.eq[full] @ np.asarray(directions).T  # (C, N)
-        per = np.full(alpha.shape, INF)
-        pos = alpha > 1e-9
-        per[pos] = (self.value[full][:, None] * np.ones_like(alpha))[pos] / alpha[pos]
-        return per.min(axis=0)
+        self.covers = np.vstack([self.covers, covers])
+        if covers.all():
+            alpha = self.lp.directions @ y_eq
+            scaled = np.divide(value, alpha, out=np.full(len(alpha), INF), where=alpha > 1e-9)
+            np.minimum(self.global_bound, scaled, out=self.global_bound)
 
     def bounds(self, direction, last: bool = False) -> np.ndarray:
         """Upper bound on z_ij for every pattern j along one disturbance direction R^(-1/2) l_i
@@ -663,7 +668,7 @@ class _DirectionSearch:
         self.last_win, self.cells = ps.last_win, cells
         self.eligible = np.flatnonzero(~self.model.sliding)
         self.best, self.best_j, self.best_x = -INF, None, None
-        self.bound = self.certs.bounds(self.vector)
+        self._bound = None  # upper bounds per pattern from the certificates, made when needed
         self.solved = np.zeros(len(self.patterns), dtype=bool)
 
     def _done(self) -> bool:
@@ -686,7 +691,14 @@ class _DirectionSearch:
     def _learn(self, cert):
         if cert is not None:
             self.certs.add(cert)
-            self.bound = np.minimum(self.bound, self.certs.bounds(self.vector, last=True))
+            if self._bound is not None:
+                self._bound = np.minimum(self._bound, self.certs.bounds(self.vector, last=True))
+
+    @property
+    def bound(self) -> np.ndarray:
+        if self._bound is None:
+            self._bound = self.certs.bounds(self.vector)
+        return self._bound
 
     def _relax(self, group, cap=True):
         """LP value and solution of a group's relaxation (its shared codes, the rest FREE).
@@ -717,7 +729,7 @@ class _DirectionSearch:
         x = self.probe_lp.at(f"the least-friction point of a relaxation, direction {self.i}", self.z)
         if x is None:
             return False, None, None
-        hits = self.admission.all(_friction_components(self.model, self.probe_lp.contact_forces(x)), group)
+        hits = self.admission.all(self.probe_lp.friction(x), group)
         if not len(hits):
             return True, None, x
         return True, int(hits[np.argmax(self.last_win[hits])]), x  # the most recent winner among them
@@ -727,7 +739,7 @@ class _DirectionSearch:
         g = self.codes[group]
         differ = [k for k in self.eligible if not (g[:, k] == g[0, k]).all()]
         if x is not None:
-            phi = _friction_components(self.model, self.lp.contact_forces(x))
+            phi = self.lp.friction(x)
             violated = (~self.admission.holds(phi, group)).sum(axis=0)
             k = max(differ, key=lambda k: violated[k])
         else:
@@ -759,7 +771,7 @@ class _DirectionSearch:
                     self.cells[j][self.i] = value_text(self.z, True) + " (least-friction point admitted)"
                     return step, made
                 if x is not None:
-                    phi = _friction_components(self.model, self.probe_lp.contact_forces(x))
+                    phi = self.probe_lp.friction(x)
                     miss = (~self.admission.holds(phi)).sum(axis=1).astype(float)
                     miss -= 0.5 * self.last_win / max(self.last_win.max(), 1.0)
                     for j in np.argsort(miss, kind="stable")[:NEAREST]:
@@ -813,7 +825,7 @@ class _DirectionSearch:
             if _beats(v, self.best):
                 j = None
                 if x is not None:
-                    j = self.admission.first(_friction_components(self.model, self.lp.contact_forces(x)), group)
+                    j = self.admission.first(self.lp.friction(x), group)
                 if j is not None and not (capped and v < self.z):
                     # the relaxation's optimum (or a point at Z) is attained by pattern j
                     self.best, self.best_j, self.best_x = v, j, x
@@ -837,9 +849,10 @@ class PatternSearch:
         self.model = model
         self.enumeration = maximal_patterns(model)
         self.patterns = list(self.enumeration.maximal)
-        self.lp = force_lp(model)
-        self.winner_lp = force_lp(model)  # keeps the winner's pattern: cheap re-solves
-        self.probe_lp = least_friction_lp(model)  # least friction at zeta = Z
+        columns = ColumnForceLP.applies(model)
+        self.lp = force_lp(model, columns=columns)
+        self.winner_lp = force_lp(model, columns=columns)  # keeps the winner's pattern: cheap re-solves
+        self.probe_lp = ColumnForceLP(model, least_friction=True) if columns else None  # least friction at Z
         self.admission = _Admission(model, self.patterns)
         self.certs = _Certificates(self.lp, self.patterns)
         self.codes = np.array(self.patterns, dtype=np.int8).reshape(len(self.patterns), model.size)
@@ -926,7 +939,7 @@ def _fast(model):
     remaining = list(range(n))
     while remaining and not settled():
         # the direction with the smallest bound from dual certificates that cover every pattern
-        i = remaining.pop(int(np.argmin(ps.certs.global_bounds(ps.lp.directions[remaining]))))
+        i = remaining.pop(int(np.argmin(ps.certs.global_bound[remaining])))
         best, best_j, best_x, reached, upper = ps.direction(i, z)
         values[i] = best
         witness[i] = (best_j, best_x)
