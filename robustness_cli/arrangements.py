@@ -181,17 +181,25 @@ def _unique_rows(b):
         keys = b.astype(np.int64) @ (np.int64(1) << np.arange(b.shape[1], dtype=np.int64))
     else:
         keys = np.unique(b, axis=0, return_inverse=True)[1].reshape(-1)
-    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    return first, inverse.reshape(-1)
+    order = np.argsort(keys, kind="stable")
+    ranked = keys[order]
+    new = np.empty(len(keys), dtype=bool)
+    new[:1] = True
+    new[1:] = ranked[1:] != ranked[:-1]
+    inverse = np.empty(len(keys), dtype=np.intp)
+    inverse[order] = np.cumsum(new) - 1
+    return order[new], inverse
 
 
 def _candidate_lines(g):
     """Unit null vectors of every r - 1 forms of rank r - 1 (the arrangement's 1-dim flats)."""
     h, r = g.shape
     if r == 3:
-        i, j = np.triu_indices(h, 1)
-        c = np.cross(g[i], g[j])
-        n = np.linalg.norm(c, axis=1)
+        i, j = _pairs(h)
+        a, b = g[i], g[j]
+        c = np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                      a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+        n = np.sqrt(np.einsum("ij,ij->i", c, c))
         keep = n > RANK_TOL
         return c[keep] / n[keep][:, None]
     combos = np.array(list(itertools.combinations(range(h), r - 1)))
@@ -200,16 +208,23 @@ def _candidate_lines(g):
     return vt[keep, -1, :]
 
 
+_PAIRS: dict = {}
+
+
+def _pairs(h):
+    """Index pairs i < j of h items (remembered)."""
+    if h not in _PAIRS:
+        _PAIRS[h] = np.triu_indices(h, 1)
+    return _PAIRS[h]
+
+
 def _sectors(g):
     """Cells of distinct lines through the origin of the plane: the sectors between them, each
-    bounded by two consecutive rays of the lines."""
-    perp = np.concatenate([np.stack([-g[:, 1], g[:, 0]], axis=1), np.stack([g[:, 1], -g[:, 0]], axis=1)])
-    perp /= np.hypot(perp[:, 0], perp[:, 1])[:, None]
-    perp = perp[np.argsort(np.arctan2(perp[:, 1], perp[:, 0]))]
-    nxt = np.roll(perp, -1, axis=0)
-    mids = perp + nxt
-    flat = np.hypot(mids[:, 0], mids[:, 1]) <= RANK_TOL  # a half-plane: one line only
-    mids[flat] = np.stack([-perp[flat, 1], perp[flat, 0]], axis=1)
-    signs = np.sign(mids @ g.T).astype(np.int8)
-    k = np.arange(len(perp))
-    return signs, perp, np.repeat(k, 2), np.stack([k, (k + 1) % len(perp)], axis=1).reshape(-1)
+    bounded by two consecutive rays of the lines (by angle)."""
+    phi = np.arctan2(g[:, 1], g[:, 0])
+    theta = np.sort(np.mod(np.concatenate([phi - np.pi / 2, phi + np.pi / 2]), 2 * np.pi))
+    mids = 0.5 * (theta + np.append(theta[1:], theta[0] + 2 * np.pi))
+    signs = np.sign(np.cos(mids[:, None] - phi[None, :])).astype(np.int8)
+    k = np.arange(len(theta))
+    rays = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    return signs, rays, np.repeat(k, 2), np.stack([k, (k + 1) % len(theta)], axis=1).reshape(-1)

@@ -374,52 +374,51 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
     line_scale = np.maximum(np.linalg.norm(lines, axis=2), tolerances.ZERO_LENGTH)  # (p, contacts)
 
     def alive(rows_on_flat, s):  # which forms do not vanish on a flat, given them restricted
-        return np.linalg.norm(rows_on_flat, axis=-1) > tol * s
+        return np.einsum("...i,...i->...", rows_on_flat, rows_on_flat) > (tol * s) ** 2
 
-    top = np.eye(dim)
-    z0 = frozenset(np.flatnonzero(~alive(normals, n_scale)).tolist())
-    flats = {z0: top}
-    queue = [z0]
+    # a flat is known by the contacts whose normals vanish on it: a boolean mask, packed as key
+    z0 = ~alive(normals, n_scale)
+    flats = {np.packbits(z0).tobytes(): (np.eye(dim), z0)}
+    queue = list(flats)
     cut_of = {}
     while queue:
-        z = queue.pop()
-        basis = flats[z]
+        key = queue.pop()
+        basis, z = flats[key]
         g = normals @ basis
-        outside = np.array(sorted(set(range(len(eligible))) - z), dtype=int)
+        outside = np.flatnonzero(~z)
         if not len(outside):
-            cut_of[z] = np.zeros((0, basis.shape[1]))
+            cut_of[key] = np.zeros((0, basis.shape[1]))
             continue
         # contacts outside z whose normals cut the flat along one hyperplane form a group
-        u = g[outside] / np.linalg.norm(g[outside], axis=1, keepdims=True)
+        u = g[outside] / np.sqrt(np.einsum("ij,ij->i", g[outside], g[outside]))[:, None]
         first = np.argmax(np.abs(np.abs(u @ u.T) - 1.0) <= tol, axis=1)
         heads = np.unique(first)
         h = arrangements.complements(u[heads])  # (groups, r, r - 1)
         vanish = ~alive(np.einsum("mr,grs->gms", g, h), n_scale)  # (groups, contacts)
         on_lines = np.einsum("pmr,grs->gpms", lines @ basis, h)
         cut = alive(on_lines, line_scale[None]).all(axis=1)  # (groups, contacts): lines survive
+        packed = np.packbits(vanish, axis=1)
         for n in range(len(heads)):
-            zk = frozenset(np.flatnonzero(vanish[n]).tolist())
+            zk = packed[n].tobytes()
             if zk not in flats:
-                flats[zk] = basis @ h[n]
+                flats[zk] = (basis @ h[n], vanish[n])
                 queue.append(zk)
-        cut_of[z] = g[outside[cut[np.searchsorted(heads, first), outside]]]
+        cut_of[key] = g[outside[cut[np.searchsorted(heads, first), outside]]]
 
     out = Enumeration([], [])
     m = model.size
-    for z in sorted(flats, key=lambda s: (len(s), sorted(s))):
-        basis = flats[z]
-        zl = sorted(z)
-        slide = [k for k, good in zip(zl, alive(lines[:, zl] @ basis, line_scale[:, zl]).all(axis=0),
-                                      strict=True) if good]
+    for key in sorted(flats, key=lambda k: (int(flats[k][1].sum()), np.flatnonzero(flats[k][1]).tolist())):
+        basis, z = flats[key]
+        zl = np.flatnonzero(z)
+        slide = zl[alive(lines[:, zl] @ basis, line_scale[:, zl]).all(axis=0)]
+        # normals[zl] has rank dim - dim(flat): the flat is the null space of its vanishing normals
         if len(slide) != len(zl) and np.linalg.matrix_rank(normals[slide].reshape(-1, dim)) \
-                != np.linalg.matrix_rank(normals[zl].reshape(-1, dim)):
+                != dim - basis.shape[1]:
             continue  # the flat is not L_B of its own sliding contacts
-        tforms = np.empty((p * len(slide), basis.shape[1]))
-        for k in range(p):
-            tforms[k::p] = lines[k][slide] @ basis
+        tforms = (lines[:, slide] @ basis).transpose(1, 0, 2).reshape(p * len(slide), basis.shape[1])
         cells = arrangements.arrangement(tforms)
         out.visited += len(cells)
-        signs = cells.signs[~cells.split_by(cut_of[z])]
+        signs = cells.signs[~cells.split_by(cut_of[key])]
         signs = signs.reshape(len(signs), len(slide), p)
         codes = code_of[((signs > 0) * bit).sum(axis=2)]  # (cells, sliding contacts)
         patterns = np.zeros((len(codes), m), dtype=int)
