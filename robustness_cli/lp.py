@@ -106,6 +106,7 @@ class LinearProgram:
             raise SolverError("HiGHS rejected the model")
         self._h = h
         self._inf = inf
+        self._status = highspy.HighsModelStatus
 
     def _set_default_options(self, h) -> None:
         h.setOptionValue("primal_feasibility_tolerance", tolerances.LP_FEASIBILITY)
@@ -146,7 +147,7 @@ class LinearProgram:
         SolverError names ``where`` (a text, or a function making it, called only then). The
         objective is read only from an optimal solve.
         """
-        HS = self._hs.HighsModelStatus
+        HS = self._status
         last = None
         for attempt in (("cold",) if cold else (None, "cold")) + ("primal", "ipm"):
             self._prepare(attempt)
@@ -157,10 +158,10 @@ class LinearProgram:
                 last = status
                 if status == HS.kOptimal:
                     sol = self._h.getSolution()
-                    x = np.asarray(sol.col_value, dtype=float)
-                    objective = float(self._h.getObjectiveValue())
-                    if np.all(np.isfinite(x)) and np.isfinite(objective):
-                        return Solution(OPTIMAL, objective, x, None, np.asarray(sol.row_dual, dtype=float))
+                    x = np.array(sol.col_value)
+                    objective = self._h.getObjectiveValue()
+                    if np.isfinite(objective) and np.isfinite(x).all():
+                        return Solution(OPTIMAL, objective, x, None, np.array(sol.row_dual))
                 elif status == HS.kUnbounded:
                     return Solution(UNBOUNDED, None, None)
                 elif status == HS.kInfeasible:

@@ -304,6 +304,7 @@ class ColumnForceLP(ForceLP):
                 self.allowed[(int(i), c)] = ok
         self._codes = {int(i): FREE for i in np.flatnonzero(~model.sliding)}
         self._code_columns = {i: np.array([self.allowed[(i, c)] for c in codes[1:]]) for i in self._codes}
+        self._open = np.ones(nk, dtype=bool)  # columns whose upper bound is infinite now
         # contact forces and friction components as linear maps of the columns
         self._force_map = np.zeros((3 * m, nk))
         for r in range(3):
@@ -335,16 +336,21 @@ class ColumnForceLP(ForceLP):
     def set_pattern(self, pattern) -> None:
         if pattern is None:
             pattern = (FREE,) * self.model.size
-        cols, hi = [], []
+        changed = []
         for i, current in self._codes.items():
             code = pattern[i]
             if code == current:
                 continue
             self._codes[i] = code
-            cols.extend(self.cols_of[i].tolist())
-            hi.extend(np.where(self._allows(i, code), INF, 0.0).tolist())
-        if cols:
-            self.lp.set_cols_bounds(cols, np.zeros(len(cols)), hi)
+            cols = self.cols_of[i]
+            now = self._allows(i, code)
+            flip = now != self._open[cols]
+            if flip.any():
+                self._open[cols] = now
+                changed.append(cols[flip])
+        if changed:  # only the columns whose bounds change
+            cols = np.concatenate(changed)
+            self.lp.set_cols_bounds(cols, np.zeros(len(cols)), np.where(self._open[cols], INF, 0.0))
 
     def _allows(self, i, code) -> np.ndarray:
         """Columns of contact i that a code allows; a frozenset of codes allows every column one
