@@ -251,7 +251,7 @@ class ColumnForceLP(ForceLP):
     code 0, all for FREE), and no tangent row is needed. Same values as ForceLP, smaller LPs.
     """
 
-    def __init__(self, model: ContactModel, least_friction: bool = False, primal: bool = False):
+    def __init__(self, model: ContactModel, least_friction=None, primal: bool = False):
         self.model = model
         m = model.size
         self.p = model.line_count
@@ -276,9 +276,12 @@ class ColumnForceLP(ForceLP):
             a[6 + r, self.cols_of[i]] = self.vectors[self.cols_of[i]] @ model.normal[i]
         rhs = np.concatenate([-model.q_known, model.commanded_force[force]])
         cost = np.zeros(nk + 1)
-        if least_friction:  # minimize sum_c |tangential part of column c| k_c, zeta fixed by bounds
+        if least_friction is not None:
+            # minimize sum_c w_i |tangential part of column c| k_c (zeta fixed by bounds), with
+            # w_i = least_friction[i] for the columns of contact i
             normal = model.normal[self.owner]
-            cost[:nk] = -np.linalg.norm(self.vectors - np.sum(self.vectors * normal, axis=1)[:, None] * normal, axis=1)
+            tangential = self.vectors - np.sum(self.vectors * normal, axis=1)[:, None] * normal
+            cost[:nk] = -np.asarray(least_friction, dtype=float)[self.owner] * np.linalg.norm(tangential, axis=1)
         else:
             cost[self.zeta] = 1.0
         self.lp = LinearProgram(cost, a, rhs, rhs, np.concatenate([np.zeros(nk), [-INF]]), np.full(nk + 1, INF),
@@ -858,10 +861,13 @@ class PatternSearch:
         columns = ColumnForceLP.applies(model)
         self.lp = force_lp(model, columns=columns)
         self.winner_lp = force_lp(model, columns=columns)  # keeps the winner's pattern: cheap re-solves
-        self.probe_lp = ColumnForceLP(model, least_friction=True) if columns else None  # least friction at Z
+        codes = np.array(self.patterns, dtype=np.int8).reshape(len(self.patterns), model.size)
+        # least friction at zeta = Z; friction costs more where more patterns allow none (code 0)
+        weights = 1.0 + ((codes == 0).mean(axis=0) if len(codes) else np.zeros(model.size))
+        self.probe_lp = ColumnForceLP(model, least_friction=weights) if columns else None
         self.admission = _Admission(model, self.patterns)
         self.certs = _Certificates(self.lp, self.patterns)
-        self.codes = np.array(self.patterns, dtype=np.int8).reshape(len(self.patterns), model.size)
+        self.codes = codes
         self.code_bits = np.left_shift(1, self.codes.astype(np.int64))  # bit c for code c
         self.cells = {j: {} for j in range(len(self.patterns))}
         self.relaxed_cells = {}
