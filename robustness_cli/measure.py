@@ -756,6 +756,10 @@ class _DirectionSearch:
         codes, first = np.unique(g[:, k], return_index=True)
         return [group[g[:, k] == c] for c in codes[np.argsort(first)]]  # in order of appearance
 
+    def _may_reach(self) -> np.ndarray:
+        """Which patterns are unsolved and not bounded below Z by the certificates."""
+        return (self.bound >= self.z - _slack(self.z)) & ~self.solved
+
     def _may_beat(self, group) -> np.ndarray:
         """Which patterns of a group are unsolved and may beat the best value (their bounds)."""
         bound = self.bound[group]
@@ -783,13 +787,18 @@ class _DirectionSearch:
                     phi = self.probe_lp.friction(x)
                     miss = (~self.admission.holds(phi)).sum(axis=1).astype(float)
                     miss -= 0.5 * self.last_win / max(self.last_win.max(), 1.0)
+                    miss[~self._may_reach()] = INF  # bounded below Z by a certificate
                     for j in np.argsort(miss, kind="stable")[:NEAREST]:
+                        if miss[j] == INF:
+                            break
                         self._leaf(int(j))
                         if self._done():
                             return step, made
             elif step == "winners" and recent:
                 made.append(step)
                 for k, j in enumerate(recent):
+                    if k > 0 and not self._may_reach()[j]:
+                        continue  # (the first one's LP is cheap, and its certificate useful)
                     self._leaf(j, self.winner_lp if k == 0 else None)
                     if self._done():
                         return step, made
