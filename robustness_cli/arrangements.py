@@ -64,11 +64,11 @@ class Cells:
             return ~out
         tol = RANK_TOL * scale
         vals = self.rays[self.ray_of] @ f.T  # (incidences, forms)
-        pos = np.zeros((len(self.signs), f.shape[0]), dtype=bool)
-        neg = np.zeros_like(pos)
-        np.logical_or.at(pos, self.cell_of, vals > tol)
-        np.logical_or.at(neg, self.cell_of, vals < -tol)
-        return (pos & neg).any(axis=1)
+        q, size = f.shape[0], len(self.signs) * f.shape[0]
+        at = (self.cell_of[:, None] * q + np.arange(q)[None, :]).ravel()  # (cell, form) of each value
+        pos = np.bincount(at, weights=(vals > tol).ravel(), minlength=size)
+        neg = np.bincount(at, weights=(vals < -tol).ravel(), minlength=size)
+        return ((pos > 0) & (neg > 0)).reshape(-1, q).any(axis=1)
 
 
 def _orthonormal_rows(a, tol=RANK_TOL):
@@ -154,7 +154,7 @@ def _essential(g):
     generic = np.flatnonzero(count == r - 1)
     if len(generic):
         through = np.nonzero(zero[generic])[1].reshape(len(generic), r - 1)
-        choices = np.array(list(itertools.product((1, -1), repeat=r - 1)), dtype=np.int8)
+        choices = _choices(r - 1)
         s = np.array([1, -1], dtype=np.int8)[:, None, None, None] * base[generic][None, None]
         s = np.broadcast_to(s, (2, len(choices), len(generic), h)).copy()
         s[:, :, np.arange(len(generic))[:, None], through] = choices[None, :, None, :]
@@ -209,6 +209,14 @@ def _candidate_lines(g):
 
 
 _PAIRS: dict = {}
+_CHOICES: dict = {}
+
+
+def _choices(k):
+    """Every sign vector of length k, (2^k, k) (remembered)."""
+    if k not in _CHOICES:
+        _CHOICES[k] = np.array(list(itertools.product((1, -1), repeat=k)), dtype=np.int8)
+    return _CHOICES[k]
 
 
 def _pairs(h):
