@@ -389,21 +389,24 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
         if not len(outside):
             cut_of[key] = np.zeros((0, basis.shape[1]))
             continue
-        # contacts outside z whose normals cut the flat along one hyperplane form a group
+        # contacts outside z whose normals cut the flat along one hyperplane form a group; the
+        # normals vanishing on that hyperplane are z's and the group's
         u = g[outside] / np.sqrt(np.einsum("ij,ij->i", g[outside], g[outside]))[:, None]
         first = np.argmax(np.abs(np.abs(u @ u.T) - 1.0) <= tol, axis=1)
-        heads = np.unique(first)
+        heads, group = np.unique(first, return_inverse=True)
         h = arrangements.complements(u[heads])  # (groups, r, r - 1)
-        vanish = ~alive(np.einsum("mr,grs->gms", g, h), n_scale)  # (groups, contacts)
-        on_lines = np.einsum("pmr,grs->gpms", lines @ basis, h)
-        cut = alive(on_lines, line_scale[None]).all(axis=1)  # (groups, contacts): lines survive
+        vanish = np.repeat(z[None], len(heads), axis=0)
+        vanish[group, outside] = True
+        # a contact cuts the flat when its line velocities survive on its own hyperplane
+        on_lines = np.einsum("pmr,mrs->pms", lines[:, outside] @ basis, h[group])
+        cut = alive(on_lines, line_scale[:, outside]).all(axis=0)
         packed = np.packbits(vanish, axis=1)
         for n in range(len(heads)):
             zk = packed[n].tobytes()
             if zk not in flats:
                 flats[zk] = (basis @ h[n], vanish[n])
                 queue.append(zk)
-        cut_of[key] = g[outside[cut[np.searchsorted(heads, first), outside]]]
+        cut_of[key] = g[outside[cut]]
 
     out = Enumeration([], [])
     m = model.size
