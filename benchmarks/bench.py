@@ -39,6 +39,7 @@ PAPER = [
 
 
 def fmt(v):
+    v = v + 0.0  # no "-0.0000"
     if v == float("inf"):
         return "inf"
     if v == -float("inf"):

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import box_on_floor, evaluate, floor_face, model_of, paper_result, r_norm, scenario
+from conftest import box_on_floor, evaluate, floor_face, load_paper, model_of, paper_result, r_norm, scenario
 
-from robustness_cli import measure
+from robustness_cli import kinematics, measure
 from robustness_cli.kinematics import QUADRANTS
 from robustness_cli.tolerances import values_equal
 
@@ -211,3 +211,47 @@ def test_force_lp_unbounded_and_infeasible_are_infinities():
     assert v == pytest.approx(-9.8)
     lp.set_direction(int(np.flatnonzero((m.directions == [1, 0, 0, 0, 0, 0]).all(axis=1))[0]))
     assert lp.solve("sideways")[0] == -np.inf
+
+
+@pytest.mark.parametrize("layout", [measure.ForceLP, measure.ColumnForceLP])
+def test_a_set_of_codes_relaxes_each_of_them(layout):
+    """A contact given a frozenset of codes allows every friction one of them allows: the LP
+    value bounds each member pattern's, in both layouts of LP (34)."""
+    m = model_of(load_paper("corner", [("friction", 0.8)]))
+    patterns = kinematics.maximal_patterns(m).maximal
+    lp = layout(m)
+    rng = np.random.default_rng(5)
+    for _ in range(6):
+        group = [patterns[j] for j in rng.choice(len(patterns), size=4, replace=False)]
+        hull = tuple(codes.pop() if len(codes) == 1 else frozenset(codes)
+                     for codes in (set(col) for col in zip(*group, strict=True)))
+        for i in (3, 17, 51):
+            lp.set_direction(i)
+            lp.set_pattern(hull)
+            bound = lp.solve("hull")[0]
+            for p in group:
+                lp.set_pattern(p)
+                assert lp.solve("member")[0] <= bound + 1e-7 * max(1.0, abs(bound))
+
+
+def test_an_admitted_least_friction_point_attains_z():
+    """The least-friction point at zeta = Z of the all-relaxed LP: a pattern that admits it has
+    an LP (34) value of at least Z."""
+    m = model_of(load_paper("corner", [("friction", 0.8)]))
+    ps = measure.PatternSearch(m)
+    probe, lp = ps.probe_lp, measure.force_lp(m)
+    probe.set_pattern(None)
+    admitted = 0
+    for i in range(0, 76, 5):
+        for z in (3.0, 6.0):
+            probe.set_direction(i)
+            x = probe.at("probe", z)
+            if x is None:
+                continue
+            hits = ps.admission.all(probe.friction(x))
+            for j in hits[:3]:
+                lp.set_pattern(ps.patterns[j])
+                lp.set_direction(i)
+                assert lp.solve("admitted")[0] >= z - 1e-7 * z
+            admitted += len(hits) > 0
+    assert admitted >= 10
