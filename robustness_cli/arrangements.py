@@ -58,17 +58,30 @@ class Cells:
         out = np.zeros(len(self.signs), dtype=bool)
         if f.shape[0] == 0 or f.shape[1] == 0:
             return out
-        scale = np.linalg.norm(f, axis=1)
-        off_span = f - (f @ self.rowspace) @ self.rowspace.T
-        if np.any(np.linalg.norm(off_span, axis=1) > RANK_TOL * scale):
+        if varies_off(f, self.rowspace):
             return ~out
-        tol = RANK_TOL * scale
+        tol = RANK_TOL * np.linalg.norm(f, axis=1)
         vals = self.rays[self.ray_of] @ f.T  # (incidences, forms)
         q, size = f.shape[0], len(self.signs) * f.shape[0]
         at = (self.cell_of[:, None] * q + np.arange(q)[None, :]).ravel()  # (cell, form) of each value
         pos = np.bincount(at, weights=(vals > tol).ravel(), minlength=size)
         neg = np.bincount(at, weights=(vals < -tol).ravel(), minlength=size)
         return ((pos > 0) & (neg > 0)).reshape(-1, q).any(axis=1)
+
+
+def varies_off(forms, rowspace) -> bool:
+    """Does one of the forms (rows) vary along the complement of ``rowspace`` (d, r), the
+    directions that forms spanning it ignore? Then it takes both signs on each of their cells."""
+    f = np.atleast_2d(np.asarray(forms, dtype=float))
+    if f.shape[0] == 0 or f.shape[1] == 0:
+        return False
+    off = f - (f @ rowspace) @ rowspace.T
+    return bool(np.any(np.einsum("ij,ij->i", off, off) > RANK_TOL ** 2 * np.einsum("ij,ij->i", f, f)))
+
+
+def row_space(a, tol=RANK_TOL) -> np.ndarray:
+    """Orthonormal basis (columns) of the row space of ``a``."""
+    return _orthonormal_rows(np.asarray(a, dtype=float).reshape(-1, np.shape(a)[-1]), tol)[0]
 
 
 def _orthonormal_rows(a, tol=RANK_TOL):

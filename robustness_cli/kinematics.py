@@ -419,6 +419,8 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
                 != dim - basis.shape[1]:
             continue  # the flat is not L_B of its own sliding contacts
         tforms = (lines[:, slide] @ basis).transpose(1, 0, 2).reshape(p * len(slide), basis.shape[1])
+        if arrangements.varies_off(cut_of[key], arrangements.row_space(tforms)):
+            continue  # a normal velocity takes both signs on every cell: nothing is maximal here
         cells = arrangements.arrangement(tforms)
         out.visited += len(cells)
         signs = cells.signs[~cells.split_by(cut_of[key])]
