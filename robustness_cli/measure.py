@@ -251,10 +251,43 @@ class ColumnForceLP(ForceLP):
     code 0, all for FREE), and no tangent row is needed. Same values as ForceLP, smaller LPs.
     """
 
-    def __init__(self, model: ContactModel, least_friction=None, primal: bool = False):
+    def __init__(self, model: ContactModel, least_friction=None, primal: bool = False, like=None):
+        """``like``: another ColumnForceLP of the same model, whose columns and maps are reused."""
         self.model = model
-        m = model.size
         self.p = model.line_count
+        if like is None:
+            self._columns(model)
+        else:
+            for name in ("owner", "vectors", "zeta", "cols_of", "allowed", "_code_columns", "_force_map",
+                         "_friction_map", "_fixed"):
+                setattr(self, name, getattr(like, name))
+        a, rhs = self._fixed
+        a = a.copy()
+        nk = self.zeta
+        cost = np.zeros(nk + 1)
+        if least_friction is not None:
+            # minimize sum_c w_i |tangential part of column c| k_c (zeta fixed by bounds), with
+            # w_i = least_friction[i] for the columns of contact i
+            normal = model.normal[self.owner]
+            tangential = self.vectors - np.sum(self.vectors * normal, axis=1)[:, None] * normal
+            cost[:nk] = -np.asarray(least_friction, dtype=float)[self.owner] * np.linalg.norm(tangential, axis=1)
+        else:
+            cost[self.zeta] = 1.0
+        self.lp = LinearProgram(cost, a, rhs, rhs, np.concatenate([np.zeros(nk), [-INF]]), np.full(nk + 1, INF),
+                                maximize=True, primal=primal)
+        self.matrix = a
+        self.fixed_rhs = rhs
+        self.fixed_rows = np.arange(a.shape[0])
+        self.directions = model.disturbance_directions
+        self._codes = {int(i): FREE for i in np.flatnonzero(~model.sliding)}
+        self._open = np.ones(nk, dtype=bool)  # columns whose upper bound is infinite now
+        self._direction = None
+        self._zeta_bounds = (-INF, INF)
+
+    def _columns(self, model) -> None:
+        """Columns (edges, and the normal of each contact not in actual sliding), the matrix
+        and right-hand side, which columns each code allows, and the force and friction maps."""
+        m = model.size
         vectors, owner = [], []
         for i in range(m):
             for e in model.edges[i]:
@@ -274,22 +307,7 @@ class ColumnForceLP(ForceLP):
             a[:6, self.cols_of[i]] = model.wrench_block(i) @ self.vectors[self.cols_of[i]].T
         for r, i in enumerate(force):
             a[6 + r, self.cols_of[i]] = self.vectors[self.cols_of[i]] @ model.normal[i]
-        rhs = np.concatenate([-model.q_known, model.commanded_force[force]])
-        cost = np.zeros(nk + 1)
-        if least_friction is not None:
-            # minimize sum_c w_i |tangential part of column c| k_c (zeta fixed by bounds), with
-            # w_i = least_friction[i] for the columns of contact i
-            normal = model.normal[self.owner]
-            tangential = self.vectors - np.sum(self.vectors * normal, axis=1)[:, None] * normal
-            cost[:nk] = -np.asarray(least_friction, dtype=float)[self.owner] * np.linalg.norm(tangential, axis=1)
-        else:
-            cost[self.zeta] = 1.0
-        self.lp = LinearProgram(cost, a, rhs, rhs, np.concatenate([np.zeros(nk), [-INF]]), np.full(nk + 1, INF),
-                                maximize=True, primal=primal)
-        self.matrix = a
-        self.fixed_rhs = rhs
-        self.fixed_rows = np.arange(a.shape[0])
-        self.directions = model.disturbance_directions
+        self._fixed = (a, np.concatenate([-model.q_known, model.commanded_force[force]]))
         # which columns each code allows, per contact not in actual sliding
         self.allowed = {}
         codes = [FREE, 0] + list(range(1, len(model.sectors) + 1))
@@ -305,9 +323,8 @@ class ColumnForceLP(ForceLP):
                 else:
                     ok = (np.array(model.signs(c))[None, :] * along <= 1e-12).all(axis=1)
                 self.allowed[(int(i), c)] = ok
-        self._codes = {int(i): FREE for i in np.flatnonzero(~model.sliding)}
-        self._code_columns = {i: np.array([self.allowed[(i, c)] for c in codes[1:]]) for i in self._codes}
-        self._open = np.ones(nk, dtype=bool)  # columns whose upper bound is infinite now
+        self._code_columns = {int(i): np.array([self.allowed[(int(i), c)] for c in codes[1:]])
+                              for i in np.flatnonzero(~model.sliding)}
         # contact forces and friction components as linear maps of the columns
         self._force_map = np.zeros((3 * m, nk))
         for r in range(3):
@@ -316,8 +333,6 @@ class ColumnForceLP(ForceLP):
         for k in range(self.p):
             self._friction_map[self.p * self.owner + k, np.arange(nk)] = np.einsum(
                 "cj,cj->c", model.lines[self.owner, k], self.vectors)
-        self._direction = None
-        self._zeta_bounds = (-INF, INF)
 
     @staticmethod
     def applies(model: ContactModel) -> bool:
@@ -869,11 +884,12 @@ class PatternSearch:
         self.patterns = list(self.enumeration.maximal)
         columns = ColumnForceLP.applies(model)
         self.lp = force_lp(model, columns=columns)
-        self.winner_lp = force_lp(model, columns=columns)  # keeps the winner's pattern: cheap re-solves
+        # a second model keeps the winner's pattern: cheap re-solves
+        self.winner_lp = ColumnForceLP(model, like=self.lp) if columns else ForceLP(model)
         codes = np.array(self.patterns, dtype=np.int8).reshape(len(self.patterns), model.size)
         # least friction at zeta = Z; friction costs more where more patterns allow none (code 0)
         weights = 1.0 + ((codes == 0).mean(axis=0) if len(codes) else np.zeros(model.size))
-        self.probe_lp = ColumnForceLP(model, least_friction=weights) if columns else None
+        self.probe_lp = ColumnForceLP(model, least_friction=weights, like=self.lp) if columns else None
         self.admission = _Admission(model, self.patterns)
         self.certs = _Certificates(self.lp, self.patterns)
         self.codes = codes
