@@ -163,7 +163,9 @@ def main():
     show(["## The paper's scenarios", "",
           "Earlier measure of reference [10] (`no-static-friction`), the paper's measure with the fast "
           "search, and with the exhaustive search of Section IV-B. Times in seconds, best of "
-          f"{args.repeats}, each including the enumeration of patterns.", "",
+          f"{args.repeats}, each including the enumeration of patterns. The earlier measure runs as "
+          "fast as it can: one HiGHS model, re-solved by the primal simplex after each change of "
+          "direction, no dual certificates.", "",
           *table(["scenario", "[10] value", "[10] LPs", "[10] s", "fast value", "fast LPs", "fast s",
                   "fast/[10] time", "exhaustive value", "exhaustive LPs", "exhaustive s",
                   "exhaustive/fast LPs", "same value", "refined value", "refined LPs", "refined s"], rows),
