@@ -39,7 +39,8 @@ PAPER = [
 
 
 def fmt(v):
-    v = v + 0.0  # no "-0.0000"
+    if abs(v) < 5e-5:
+        v = 0.0  # no "-0.0000"
     if v == float("inf"):
         return "inf"
     if v == -float("inf"):
