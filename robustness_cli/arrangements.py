@@ -80,8 +80,8 @@ def varies_off(forms, rowspace) -> bool:
 
 
 def row_space(a, tol=RANK_TOL) -> np.ndarray:
-    """Orthonormal basis (columns) of the row space of ``a``."""
-    return _orthonormal_rows(np.asarray(a, dtype=float).reshape(-1, np.shape(a)[-1]), tol)[0]
+    """Orthonormal basis (columns) of the row space of ``a`` (h, d)."""
+    return _orthonormal_rows(np.asarray(a, dtype=float), tol)[0]
 
 
 def _orthonormal_rows(a, tol=RANK_TOL):
@@ -99,19 +99,9 @@ def null_space(a, tol=RANK_TOL):
     return _orthonormal_rows(np.atleast_2d(a), tol)[1] if len(a) else np.eye(np.shape(a)[1])
 
 
-def complement(u) -> np.ndarray:
-    """Orthonormal basis (columns, d x (d-1)) of the hyperplane orthogonal to a nonzero vector,
-    by one Householder reflection."""
-    u = np.asarray(u, dtype=float)
-    u = u / np.linalg.norm(u)
-    v = u.copy()
-    v[0] += 1.0 if u[0] >= 0 else -1.0
-    h = np.eye(len(u)) - (2.0 / (v @ v)) * np.outer(v, v)
-    return h[:, 1:]
-
-
 def complements(us) -> np.ndarray:
-    """:func:`complement` of each row of ``us`` (n, d): (n, d, d-1)."""
+    """Orthonormal bases (n, d, d-1) of the hyperplanes orthogonal to the nonzero rows of
+    ``us`` (n, d), each by one Householder reflection."""
     u = us / np.linalg.norm(us, axis=1, keepdims=True)
     v = u.copy()
     v[:, 0] += np.where(u[:, 0] >= 0, 1.0, -1.0)
@@ -119,10 +109,8 @@ def complements(us) -> np.ndarray:
     return h[:, :, 1:]
 
 
-def arrangement(forms, full_rank: bool = False) -> Cells:
-    """Open cells of the arrangement of the rows of ``forms`` (h, d), none of which is zero.
-
-    ``full_rank`` promises that the forms span R^d (no rank computation is then needed)."""
+def arrangement(forms) -> Cells:
+    """Open cells of the arrangement of the rows of ``forms`` (h, d), none of which is zero."""
     f = np.asarray(forms, dtype=float)
     h, d = f.shape
     if h == 0:
@@ -139,7 +127,7 @@ def arrangement(forms, full_rank: bool = False) -> Cells:
     rep_of = np.searchsorted(reps, first)
     sign_of = np.sign(gram[np.arange(h), first])
     g = unit[reps]
-    basis = np.eye(d) if full_rank else _orthonormal_rows(g)[0]
+    basis = _orthonormal_rows(g)[0]
     signs, rays, cell_of, ray_of = _essential(g @ basis)
     signs = (sign_of[None, :] * signs[:, rep_of]).astype(np.int8)
     return Cells(signs, rays @ basis.T, cell_of, ray_of, basis)
@@ -177,7 +165,7 @@ def _essential(g):
     for k in np.flatnonzero(count > r - 1):  # several hyperplanes more than needed: recurse
         on = np.flatnonzero(zero[k])
         # hyperplanes through the line stay distinct and unit in its orthogonal complement
-        local = _essential(g[on] @ complement(lines[k]))[0]
+        local = _essential(g[on] @ complements(lines[k][None])[0])[0]
         for side, sgn in enumerate((1, -1)):
             s = np.repeat(sgn * base[k][None], len(local), axis=0)
             s[:, on] = local

@@ -143,13 +143,12 @@ class LinearProgram:
         "Unbounded or infeasible" is resolved by a feasibility solve with a zero objective. An
         unknown status or a numerical failure is retried from a cold start, then with the other
         simplex (primal for a dual model, dual for a primal one), then with the interior point
-        method; when every attempt fails,
-        SolverError names ``where`` (a text, or a function making it, called only then). The
-        objective is read only from an optimal solve.
+        method; when every attempt fails, SolverError names ``where`` (a text, or a function
+        making it, called only then). The objective is read only from an optimal solve.
         """
         HS = self._status
         last = None
-        for attempt in (("cold",) if cold else (None, "cold")) + ("primal", "ipm"):
+        for attempt in (("cold",) if cold else (None, "cold")) + ("other simplex", "ipm"):
             self._prepare(attempt)
             try:
                 status = self._run()
@@ -199,12 +198,12 @@ class LinearProgram:
         if attempt is None:
             return
         self._h.clearSolver()
-        if attempt == "primal":
+        if attempt == "other simplex":
             self._h.setOptionValue("simplex_strategy", 4 if self._strategy != 4 else 1)
         elif attempt == "ipm":
             self._h.setOptionValue("solver", "ipm")
 
     def _restore(self, attempt) -> None:
-        if attempt in ("primal", "ipm"):
+        if attempt in ("other simplex", "ipm"):
             self._h.setOptionValue("simplex_strategy", self._strategy)
             self._h.setOptionValue("solver", "choose")

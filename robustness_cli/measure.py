@@ -381,10 +381,7 @@ class ColumnForceLP(ForceLP):
     def certificate(self, sol):
         """Row multipliers y with zero reduced cost on zeta bound zeta by y . b for every pattern
         that allows no column of positive reduced cost (and, scaled, for other directions)."""
-        now = np.ones(self.zeta, dtype=bool)
-        for i, code in self._codes.items():
-            now[self.cols_of[i]] = self._allows(i, code)
-        checked = self._checked_duals(sol, now)
+        checked = self._checked_duals(sol, self._open)
         if checked is None:
             return None
         y, red, value = checked
@@ -662,9 +659,11 @@ _CODE_SETS: dict = {}
 
 
 def _code_set(bits: int):
-    """The code whose bit is the only one set in ``bits``, or the frozenset of those set."""
-    codes = [c for c in range(bits.bit_length()) if bits >> c & 1]
-    _CODE_SETS[bits] = codes[0] if len(codes) == 1 else frozenset(codes)
+    """The code whose bit is the only one set in ``bits``, or the frozenset of those set
+    (remembered)."""
+    if bits not in _CODE_SETS:
+        codes = [c for c in range(bits.bit_length()) if bits >> c & 1]
+        _CODE_SETS[bits] = codes[0] if len(codes) == 1 else frozenset(codes)
     return _CODE_SETS[bits]
 
 
@@ -725,7 +724,7 @@ class _DirectionSearch:
         return self._bound
 
     def _relax(self, group, cap=True):
-        """LP value and solution of a group's relaxation (its shared codes, the rest FREE).
+        """LP value and solution of a group's relaxation (see _shared).
 
         ``cap`` is True for Z, False for none, or a number."""
         self.lp.set_pattern(self._shared(group))
@@ -739,24 +738,24 @@ class _DirectionSearch:
     def _shared(self, group):
         """The group's relaxation: per contact its patterns' one code, or the set of them."""
         present = np.bitwise_or.reduce(self.code_bits[group], axis=0)
-        return tuple(_CODE_SETS.get(int(b)) or _code_set(int(b)) for b in present)
+        return tuple(_code_set(int(b)) for b in present)
 
     def _probe(self, group):
-        """Does the group's relaxation hold zeta = Z, and which pattern admits its solution with
-        the least friction? Returns (feasible, pattern index or None, x).
+        """The least-friction point x of the group's relaxation at zeta = Z, and a pattern of the
+        group that admits it: (pattern index or None, x or None).
 
         Zero friction meets every sign constraint, so the least-friction point is the one most
-        patterns admit; a pattern that admits it attains Z. Infeasible at Z says nothing by
-        itself (all feasible zeta may lie above Z): the caller then solves the relaxation."""
+        patterns admit; a pattern that admits it attains Z. No point at Z says nothing by itself
+        (all feasible zeta may lie above Z)."""
         self.probe_lp.set_pattern(self._shared(group))
         self.probe_lp.set_direction(self.d)
         x = self.probe_lp.at(f"the least-friction point of a relaxation, direction {self.i}", self.z)
         if x is None:
-            return False, None, None
+            return None, None
         hits = self.admission.all(self.probe_lp.friction(x), group)
         if not len(hits):
-            return True, None, x
-        return True, int(hits[np.argmax(self.last_win[hits])]), x  # the most recent winner among them
+            return None, x
+        return int(hits[np.argmax(self.last_win[hits])]), x  # the most recent winner among them
 
     def _split(self, group, x):
         """Split a group on one contact where its patterns differ."""
@@ -793,7 +792,7 @@ class _DirectionSearch:
         for step in order:
             if step == "probe" and self.probe_lp is not None and self.z < INF:
                 made.append(step)
-                _, j, x = self._probe(np.arange(len(self.patterns)))
+                j, x = self._probe(np.arange(len(self.patterns)))
                 if j is not None:
                     self.best, self.best_j, self.best_x = self.z, j, x
                     self.cells[j][self.i] = value_text(self.z, True) + " (least-friction point admitted)"
