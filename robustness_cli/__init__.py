@@ -9,7 +9,7 @@ disturbance direction, and min over directions of max over patterns (eq. 33).
 """
 
 from .api import evaluate, load_scenario, scenario_from_dict
-from .errors import InputError
+from .errors import InputError, OutputError
 from .lp import SolverError
 from .measure import Result
 from .scenario import Scenario, with_overrides
@@ -17,4 +17,4 @@ from .scenario import Scenario, with_overrides
 __version__ = "0.1.0"
 
 __all__ = ["evaluate", "load_scenario", "scenario_from_dict", "with_overrides", "Result", "Scenario",
-           "InputError", "SolverError", "__version__"]
+           "InputError", "OutputError", "SolverError", "__version__"]

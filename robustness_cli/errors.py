@@ -1,4 +1,4 @@
-"""Errors the command line reports in one line with exit status 2."""
+"""Errors the command line reports in one line: bad input with exit status 2, output failures with 1."""
 
 from __future__ import annotations
 
@@ -21,3 +21,15 @@ class InputError(Exception):
         if self.key:
             return f"{where}: {self.key}: {self.message}"
         return f"{where}: {self.message}"
+
+
+class OutputError(Exception):
+    """An output that could not be written (an I/O failure, not bad input): exit status 1."""
+
+    def __init__(self, path: str, reason: str):
+        super().__init__(reason)
+        self.path = path
+        self.reason = reason
+
+    def __str__(self) -> str:
+        return f"{self.path}: cannot write: {self.reason}"

@@ -1,4 +1,4 @@
-"""Writers: terminal summary, strict JSON and per-pattern CSV; every file is written atomically.
+"""Writers: terminal summary, strict JSON and per-pattern CSV; files.py writes the files.
 
 Infinite values never reach JSON as literals: ``robustness`` is null unless the status is
 ``ok``, and every other value that may be infinite (``minimax``, per-direction values) is a
@@ -11,14 +11,10 @@ import csv
 import io
 import json
 import math
-import os
-import sys
-import tempfile
-from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
+from . import files
 from .kinematics import pattern_text
 from .measure import Result
 
@@ -148,34 +144,14 @@ def to_csv(result: Result) -> str:
 
 
 def write_text(path, text: str) -> None:
-    """Write a text file atomically; '-' is standard output."""
-    if str(path) == "-":
-        sys.stdout.write(text)
-        sys.stdout.flush()
-        return
-    write_bytes(path, text.encode("utf-8"))
+    """Write a text output: '-' is standard output, a regular file is replaced atomically, a device
+    or FIFO is written through (files.py)."""
+    files.write_text(path, text)
 
 
 def write_bytes(path, data: bytes) -> None:
-    """Write a file atomically: a temporary file in the same folder, flushed, then renamed."""
-    p = Path(path)
-    folder = p.parent if str(p.parent) else Path(".")
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=folder)
-    except OSError as exc:
-        raise InputError(f"cannot write: {exc.strerror or exc}", str(path)) from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, p)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    """Write a binary output the same way as write_text (files.py)."""
+    files.write_bytes(path, data)
 
 
 def fmt(v) -> str:

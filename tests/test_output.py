@@ -12,6 +12,7 @@ import pytest
 from conftest import load_paper, paper_path, paper_result, run_cli, strict_json
 
 from robustness_cli import output
+from robustness_cli.errors import OutputError
 
 
 def test_number_is_strict():
@@ -110,7 +111,7 @@ def test_failed_write_leaves_the_old_file_and_no_temporary(tmp_path, monkeypatch
         raise OSError("disk full")
 
     monkeypatch.setattr(os, "replace", boom)
-    with pytest.raises(OSError):
+    with pytest.raises(OutputError, match="out.csv: cannot write: disk full"):
         output.write_text(target, "new\n")
     assert target.read_text() == "old\n"
     assert os.listdir(tmp_path) == ["out.csv"]
