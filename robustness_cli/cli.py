@@ -1,6 +1,7 @@
 """The ``robustness`` command: parse options, call the library, print.
 
-Exit status: 0 success, 1 a failed check or a solver failure, 2 bad input or usage.
+Exit status: 0 success, 1 a failed check, a solver failure or an output that could not be
+written, 2 bad input or usage.
 """
 
 from __future__ import annotations
@@ -8,9 +9,10 @@ from __future__ import annotations
 import sys
 
 import click
+import click.utils
 
-from . import api, output
-from .errors import InputError
+from . import api, files, output
+from .errors import InputError, OutputError
 from .lp import SolverError
 from .scenario import METHODS, SEARCHES, parse_override
 
@@ -18,6 +20,26 @@ from .scenario import METHODS, SEARCHES, parse_override
 def fail_input(exc: InputError):
     click.echo(f"error: {exc}", err=True)
     sys.exit(2)
+
+
+def print_out(text: str, err: bool = False) -> None:
+    """Text for the user: to standard error with ``err``, else to standard output through files.py
+    (a full or closed standard output is an OutputError, exit status 1)."""
+    if err:
+        click.echo(text, nl=False, err=True)
+    else:
+        files.write_text(files.STDOUT, text)
+
+
+def _failed_echo(exc: OSError):
+    """For an OSError raised inside click.echo itself (click's own --help and --version text): the
+    stream it wrote to, "standard output" or "standard error"; None for any other OSError."""
+    tb = exc.__traceback__
+    while tb is not None and tb.tb_next is not None:
+        tb = tb.tb_next
+    if tb is None or tb.tb_frame.f_code is not click.utils.echo.__code__:
+        return None
+    return "standard error" if tb.tb_frame.f_locals.get("err") else files.STDOUT_NAME
 
 
 def overrides_from(values, file=None):
@@ -29,17 +51,31 @@ def overrides_from(values, file=None):
 
 
 class _Group(click.Group):
-    """Reports bad input in one line with exit status 2 and solver failures with status 1."""
+    """Reports bad input in one line with exit status 2, solver failures and outputs that could
+    not be written with status 1. A broken pipe on standard output (``| head``) ends quietly, 0."""
+
+    def main(self, *args, **kwargs):
+        try:
+            return super().main(*args, **kwargs)
+        except OSError as exc:  # click's own text (--help, --version) to a full or closed stream
+            stream = _failed_echo(exc)
+            if stream is None:
+                raise
+            files.discard_stdout()
+            if stream == files.STDOUT_NAME:
+                click.echo(f"error: {OutputError(stream, exc.strerror or str(exc))}", err=True)
+            sys.exit(1)
 
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
         except InputError as exc:
             fail_input(exc)
-        except SolverError as exc:
+        except (SolverError, OutputError) as exc:
             click.echo(f"error: {exc}", err=True)
             sys.exit(1)
         except BrokenPipeError:
+            files.discard_stdout()
             sys.exit(0)
 
 
@@ -80,6 +116,7 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
     """Evaluate one SCENARIO file."""
     from . import refine, sensitivity
 
+    files.check_outputs([("--json", json_path), ("--csv", csv_path)])
     sc = api.load_scenario(scenario, overrides_from(sets, scenario))
     if exhaustive:
         search = "exhaustive"
@@ -92,19 +129,19 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
     result = api.evaluate(sc, method, search)
     sens = sensitivity.basis_sensitivity(sc, angles, method, search, known=result) if angles else None
     refined = refine.refine(result, refine_budget, seed=refine_seed) if refine_on else None
-    to_stdout = "-" in (json_path, csv_path)
-    if json_path:
+    to_stdout = files.is_stdout(json_path) or files.is_stdout(csv_path)
+    if json_path is not None:
         doc = output.to_json(result, sc)
         if refined is not None:
             doc["refined"] = refine.to_json(refined)
         if sens is not None:
             doc["basis_sensitivity"] = sensitivity.to_json(sens)
         output.write_text(json_path, output.dumps(doc))
-    if csv_path:
+    if csv_path is not None:
         output.write_text(csv_path, output.to_csv(result))
     if not quiet:
-        click.echo(output.summary(result, sc) + (refine.summary(refined) if refined else "")
-                   + (sensitivity.summary(sens) if sens else ""), nl=False, err=to_stdout)
+        print_out(output.summary(result, sc) + (refine.summary(refined) if refined else "")
+                  + (sensitivity.summary(sens) if sens else ""), err=to_stdout)
     elif sens is not None and sens.warning:
         click.echo(f"warning: {sens.warning}", err=True)
 
@@ -131,6 +168,7 @@ def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, quie
 
     from . import sweep as sweep_mod
 
+    files.check_outputs([("-o", out), ("--jsonl", jsonl)], make_folders=True)
     sc = api.load_scenario(scenario)
     axes = [sweep_mod.parse_axis(s) for s in sets]
     plan = sweep_mod.make_plan(sc, axes, sweep_mod.parse_methods(methods), search,
@@ -173,6 +211,7 @@ def merge(shards, out, partial):
     """Join the shard CSVs of one sweep into one CSV in grid order."""
     from . import sweep as sweep_mod
 
+    files.check_outputs([("-o", out)])
     n = sweep_mod.merge(list(shards), out, partial)
     if out != "-":
         click.echo(f"{n} rows from {len(shards)} files -> {out}", err=True)
@@ -192,6 +231,7 @@ def plot(csv_paths, out, x, title, labels):
     from . import plotting
 
     out = out or str(Path(csv_paths[0]).with_suffix(".png"))
+    files.check_outputs([("-o", out)], make_folders=True)
     info = plotting.plot(list(csv_paths), out, x, title, labels=labels)
     click.echo(f"{info['series']} line{'s' if info['series'] != 1 else ''} against {info['x']}"
                + (f", {info['unbounded']} unbounded points at the top" if info["unbounded"] else "")
@@ -206,11 +246,12 @@ def check(scenarios, json_path, quiet):
     """Evaluate each SCENARIO's expect: cases; exit 0 when all pass, 1 when any fails."""
     from . import check as check_mod
 
+    files.check_outputs([("--json", json_path)])
     results = check_mod.check_files(scenarios)
-    if json_path:
+    if json_path is not None:
         output.write_text(json_path, check_mod.to_json(results))
     if not quiet:
-        click.echo(check_mod.table(results), nl=False, err=json_path == "-")
+        print_out(check_mod.table(results), err=files.is_stdout(json_path))
     sys.exit(check_mod.exit_status(results))
 
 
@@ -225,6 +266,7 @@ def show(scenario, out, result_path, sets, view):
     """Draw SCENARIO in 3-D: object, planes, contacts with normals and friction cones, fingers."""
     from . import scene_plot
 
+    files.check_outputs([("-o", out)], make_folders=True)
     sc = api.load_scenario(scenario, overrides_from(sets))
     try:
         elev, azim = (float(v) for v in view.split(","))

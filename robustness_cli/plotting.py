@@ -13,7 +13,7 @@ import math
 import os
 from pathlib import Path
 
-from . import output
+from . import files
 from . import sweep as sweep_mod
 from .errors import InputError
 
@@ -178,19 +178,13 @@ def plot(csv_path, out_path, x=None, title=None, dpi=150, labels=None) -> dict:
 
 
 def save_figure(fig, out_path, dpi):
-    """Save atomically: render to memory, then write a temporary file and rename."""
-    p = Path(out_path)
-    fmt = p.suffix.lstrip(".").lower() or "png"
+    """Render to memory, then write through files.py (a regular file atomically; missing folders
+    are created)."""
+    out = files.target(out_path, make_folders=True)  # refuse a bad path before rendering
+    fmt = Path(out.given).suffix.lstrip(".").lower() or "png"
     buf = io.BytesIO()
     try:
         fig.savefig(buf, format=fmt, dpi=dpi)
     except ValueError as exc:
         raise InputError(f"cannot write this format: {exc}", str(out_path)) from None
-    try:
-        p.parent.mkdir(parents=True, exist_ok=True)
-        output.write_bytes(p, buf.getvalue())
-    except InputError as exc:
-        raise InputError(f"cannot write the picture: {exc.message.removeprefix('cannot write: ')}",
-                         str(out_path)) from None
-    except OSError as exc:
-        raise InputError(f"cannot write the picture: {exc.strerror or exc}", str(out_path)) from None
+    files.write_bytes(out, buf.getvalue(), make_folders=True)

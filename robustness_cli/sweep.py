@@ -24,16 +24,14 @@ import io
 import itertools
 import json
 import multiprocessing
-import os
 import signal
-import sys
 from dataclasses import dataclass
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
 
 import yaml
 
-from . import api, output
+from . import api, files, output
 from . import scenario as scenario_mod
 from .errors import InputError
 from .lp import SolverError
@@ -359,17 +357,21 @@ def results(plan: Plan, tasks=None, jobs: int = 1):
 class _Sink:
     """One output file (CSV or JSON lines) appended row by row; knows which rows it already has."""
 
-    def __init__(self, path, plan: Plan, kind: str, resume: bool):
+    def __init__(self, path, plan: Plan, kind: str, resume: bool, option: str | None = None):
         self.path = Path(path)
         self.plan = plan
         self.kind = kind
         self.lines = {}  # row -> text
         self.in_order = True
-        if resume and self.path.exists():
+        out = files.target(path, option, make_folders=True)
+        self.regular = out.kind == "file"  # a device, FIFO or socket is written through, never read back
+        if resume and not self.regular:
+            raise InputError("--resume needs a regular file to read the finished rows back from", str(path), option)
+        if resume and out.exists:
             self._load()
-            self.f = open(self.path, "a", encoding="utf-8", newline="")
+            self.f = files.open_rows(out, append=True)
         else:
-            self.f = open(self.path, "w", encoding="utf-8", newline="")
+            self.f = files.open_rows(out, append=False)
             if kind == "csv":
                 self.f.write(csv_line(plan.header, {k: k for k in plan.header}))
                 self.f.flush()
@@ -426,7 +428,7 @@ class _Sink:
 
     def close(self, finished: bool):
         self.f.close()
-        if finished and not self.in_order:
+        if finished and not self.in_order and self.regular:
             head = csv_line(self.plan.header, {k: k for k in self.plan.header}) if self.kind == "csv" else ""
             output.write_text(self.path, head + "".join(self.lines[r] for r in sorted(self.lines)))
 
@@ -451,18 +453,16 @@ def run(plan: Plan, path, jsonl=None, jobs: int = 1, resume: bool = False, progr
         raise InputError("--jsonl needs a file, not standard output")
     if resume and str(path) == "-":
         raise InputError("--resume needs an output file (-o PATH)")
+    files.check_outputs([("-o", path), ("--jsonl", jsonl)], make_folders=True)
     sinks = []
     try:
-        for p, kind in ((path, "csv"), (jsonl, "jsonl")):
-            if p and str(p) != "-":
-                if os.path.dirname(str(p)):
-                    os.makedirs(os.path.dirname(str(p)), exist_ok=True)
-                sinks.append(_Sink(p, plan, kind, resume))
+        for p, kind, option in ((path, "csv", "-o"), (jsonl, "jsonl", "--jsonl")):
+            if p is not None and str(p) != "-":
+                sinks.append(_Sink(p, plan, kind, resume, option))
         tasks = list(plan.tasks())
         todo = [t for t in tasks if any(t.row not in s.lines for s in sinks)] if sinks else tasks
         if str(path) == "-":
-            sys.stdout.write(csv_line(plan.header, {k: k for k in plan.header}))
-            sys.stdout.flush()
+            files.write_text(files.STDOUT, csv_line(plan.header, {k: k for k in plan.header}))
         skipped = len(tasks) - len(todo)
         errors = 0
         done = skipped
@@ -474,8 +474,7 @@ def run(plan: Plan, path, jsonl=None, jobs: int = 1, resume: bool = False, progr
                 if row not in s.lines:
                     s.add(row, rec)
             if str(path) == "-":
-                sys.stdout.write(csv_line(plan.header, rec))
-                sys.stdout.flush()
+                files.write_text(files.STDOUT, csv_line(plan.header, rec))
             errors += rec["status"] == "error"
             done += 1
             if on_row:
