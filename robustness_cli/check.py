@@ -2,13 +2,18 @@
 
 A case passes when every condition it names holds: ``robustness`` within ``tolerance`` (and
 status ok), ``status`` equal, ``at_most`` (an ok value not above it) and ``at_least`` (a value,
-or unbounded, not below it). A solver failure fails its case.
+or unbounded, not below it). A solver failure fails its case. The results print as a table, as
+JSON (:func:`to_json`) or as a JUnit XML report for CI systems (:func:`to_junit`).
 """
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
+import re
+import time
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 
 from . import api, output
@@ -32,6 +37,7 @@ class CaseResult:
     status: str | None = None
     seconds: float = 0.0
     conditions: dict = field(default_factory=dict)
+    elapsed: float = 0.0  # wall time of the whole case: its overrides, the evaluation or the solver failure
 
 
 def expected_text(e) -> str:
@@ -75,6 +81,7 @@ def check_scenario(sc) -> list[CaseResult]:
         return [CaseResult(sc.name, sc.path, "-", sc.settings.method, {}, "(no expect: block)", "-", None)]
     out = []
     for e in sc.expect:
+        start = time.perf_counter()
         method = e.method or sc.settings.method
         case_sc = scenario_mod.with_overrides(sc, e.overrides) if e.overrides else sc
         label = " ".join([e.key, f"method={method}"] + [f"{k}={v}" for k, v in e.overrides])
@@ -82,11 +89,13 @@ def check_scenario(sc) -> list[CaseResult]:
             res = api.evaluate(case_sc, method)
         except SolverError as exc:
             out.append(CaseResult(sc.name, sc.path, label, method, dict(e.overrides), expected_text(e),
-                                  f"solver error: {exc}", False, None, "error"))
+                                  f"solver error: {exc}", False, None, "error",
+                                  elapsed=time.perf_counter() - start))
             continue
         passed = judge(e, res.status, res.minimax)
         out.append(CaseResult(sc.name, sc.path, label, method, dict(e.overrides), expected_text(e),
-                              got_text(res.status, res.minimax), passed, res.minimax, res.status, res.seconds))
+                              got_text(res.status, res.minimax), passed, res.minimax, res.status, res.seconds,
+                              elapsed=time.perf_counter() - start))
     return out
 
 
@@ -146,3 +155,59 @@ def to_json(results) -> str:
                    "minimax": _num(r.robustness), "seconds": round(r.seconds, 6)} for r in results],
     }
     return json.dumps(doc, indent=2, allow_nan=False, default=str) + "\n"
+
+
+# --------------------------------------------------------------------------------------------
+# JUnit XML, as GitHub Actions, GitLab and Jenkins read it
+
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f]")  # characters XML 1.0 cannot hold
+
+
+def _xml_text(text) -> str:
+    return _NOT_XML.sub("?", str(text))
+
+
+def _counts(results) -> dict:
+    return {"tests": len(results),
+            "failures": sum(r.passed is False and r.status != "error" for r in results),
+            "errors": sum(r.status == "error" for r in results),
+            "skipped": sum(r.passed is None for r in results),
+            "time": f"{sum(r.elapsed for r in results):.6f}"}
+
+
+def to_junit(results) -> str:
+    """The results as JUnit XML: a <testsuites> root, one <testsuite> per scenario file, one
+    <testcase> per ``expect:`` case (named by scenario and case as the table prints them, the
+    scenario as classname), with a <failure> where a case fails, an <error> where the scenario
+    cannot be evaluated (a solver failure), and <skipped> for a file without an ``expect:`` block.
+    """
+    root = ET.Element("testsuites", {"name": "robustness check", **{k: str(v) for k, v in _counts(results).items()}})
+    for _, group in itertools.groupby(results, key=lambda r: (r.path, r.scenario)):
+        group = list(group)
+        first = group[0]
+        suite = ET.SubElement(root, "testsuite", {"name": _xml_text(first.scenario),
+                                                  **{k: str(v) for k, v in _counts(group).items()}})
+        if first.path is not None:
+            suite.set("file", _xml_text(first.path))
+            props = ET.SubElement(suite, "properties")
+            ET.SubElement(props, "property", {"name": "file", "value": _xml_text(first.path)})
+        for r in group:
+            name = f"{r.scenario} {r.case}" if r.passed is not None else f"{r.scenario} (no expect: block)"
+            case = ET.SubElement(suite, "testcase", {"name": _xml_text(name), "classname": _xml_text(r.scenario),
+                                                     "time": f"{r.elapsed:.6f}"})
+            if r.path is not None:
+                case.set("file", _xml_text(r.path))
+            detail = f"expected: {r.expected}\ngot: {r.got}\nmethod: {r.method}"
+            if r.overrides:
+                detail += "\noverrides: " + ", ".join(f"{k}={v}" for k, v in r.overrides.items())
+            if r.passed is None:
+                ET.SubElement(case, "skipped", {"message": "no expect: block"})
+            elif r.status == "error":
+                el = ET.SubElement(case, "error", {"message": _xml_text(r.got), "type": "SolverError"})
+                el.text = _xml_text(detail)
+            elif not r.passed:
+                el = ET.SubElement(case, "failure", {"message": _xml_text(f"expected {r.expected}, got {r.got}"),
+                                                     "type": "ExpectationNotMet"})
+                el.text = _xml_text(detail)
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"

@@ -201,16 +201,23 @@ def plot(csv_paths, out, x, title, labels):
 @main.command()
 @click.argument("scenarios", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @click.option("--json", "json_path", metavar="PATH", help="Write the table as JSON ('-' for standard output).")
-@click.option("-q", "--quiet", is_flag=True, help="No table; only the exit status (and --json).")
-def check(scenarios, json_path, quiet):
+@click.option("--junit", "junit_path", metavar="PATH",
+              help="Write a JUnit XML report for CI systems ('-' for standard output).")
+@click.option("-q", "--quiet", is_flag=True, help="No table; only the exit status (and --json, --junit).")
+def check(scenarios, json_path, junit_path, quiet):
     """Evaluate each SCENARIO's expect: cases; exit 0 when all pass, 1 when any fails."""
     from . import check as check_mod
 
+    if json_path == "-" and junit_path == "-":
+        click.echo("error: --json - and --junit -: only one of them can take standard output", err=True)
+        sys.exit(2)
     results = check_mod.check_files(scenarios)
     if json_path:
         output.write_text(json_path, check_mod.to_json(results))
+    if junit_path:
+        output.write_text(junit_path, check_mod.to_junit(results))
     if not quiet:
-        click.echo(check_mod.table(results), nl=False, err=json_path == "-")
+        click.echo(check_mod.table(results), nl=False, err="-" in (json_path, junit_path))
     sys.exit(check_mod.exit_status(results))
 
 
