@@ -124,19 +124,32 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
 @click.option("-j", "--jobs", type=click.IntRange(min=0), default=1, show_default=True,
               help="Processes (0: one per CPU); values do not depend on it.")
 @click.option("--shard", metavar="K/N", help="Compute only every N-th point, starting at the K-th.")
+@click.option("--scheduler", metavar="ADDRESS",
+              help="Evaluate the points on the workers of this Dask scheduler (needs the dask extra).")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary line.")
-def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, quiet):
+def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, scheduler, quiet):
     """Evaluate SCENARIO over a grid of parameter values into a tidy CSV."""
     import os
 
     from . import sweep as sweep_mod
+    from . import sweep_dask
 
     sc = api.load_scenario(scenario)
-    axes = [sweep_mod.parse_axis(s) for s in sets]
-    plan = sweep_mod.make_plan(sc, axes, sweep_mod.parse_methods(methods), search,
-                               sweep_mod.parse_shard(shard) if shard else (1, 1))
+    try:  # the grid, the methods and the shard are of this scenario: name its file
+        axes = [sweep_mod.parse_axis(s) for s in sets]
+        plan = sweep_mod.make_plan(sc, axes, sweep_mod.parse_methods(methods), search,
+                                   sweep_mod.parse_shard(shard) if shard else (1, 1))
+        if scheduler is not None and jobs != 1:
+            raise InputError("--jobs and --scheduler: give one of them (the cluster's workers are the processes)")
+        client = sweep_dask.connect(scheduler)[0] if scheduler is not None else None
+    except InputError as exc:
+        exc.file = exc.file or scenario
+        raise
+    except sweep_dask.ClusterError as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(1)
     jobs = jobs or os.cpu_count() or 1
-    rows = sum(1 for _ in plan.tasks())
+    rows = plan.shard_rows
     bar = None
     if not quiet and sys.stderr.isatty():
         bar = click.progressbar(length=rows, label=f"{sc.name}", file=sys.stderr, show_pos=True, show_eta=True)
@@ -146,21 +159,35 @@ def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, quie
         if bar is not None:
             bar.update(done - bar.pos)
 
+    where = "" if out == "-" else f"; the finished rows are in {out}: run again with --resume to complete it"
     try:
-        summary = sweep_mod.run(plan, out, jsonl, jobs, resume, progress)
+        summary = sweep_mod.run(plan, out, jsonl, jobs, resume, progress, scheduler=client)
     except KeyboardInterrupt:
         if bar is not None:
             bar.__exit__(None, None, None)
-        where = "" if out == "-" else f"; the finished rows are in {out}: run again with --resume to complete it"
         click.echo(f"interrupted{where}", err=True)
         sys.exit(130)
+    except sweep_dask.ClusterError as exc:
+        if bar is not None:
+            bar.__exit__(None, None, None)
+        click.echo(f"error: {exc}{where}", err=True)
+        sys.exit(1)
+    finally:
+        if client is not None:
+            client.close()
     if bar is not None:
         bar.__exit__(None, None, None)
     if not quiet:
         where = "standard output" if out == "-" else out
         shard_text = f", shard {plan.shard[0]}/{plan.shard[1]}" if plan.shard != (1, 1) else ""
         click.echo(f"{sc.name}: {summary.rows} rows of {plan.rows_total}{shard_text} ({summary.computed} computed, "
-                   f"{summary.skipped} already there, {summary.errors} solver errors) -> {where}", err=True)
+                   f"{summary.skipped} already there, {summary.errors - summary.invalid} solver errors"
+                   + (f", {summary.invalid} invalid points" if summary.invalid else "") + f") -> {where}", err=True)
+    if summary.invalid:  # bad input found while computing: the first message, with the file, key and point
+        first = summary.first_invalid.removeprefix(sweep_mod.INVALID_POINT)
+        click.echo(f"error: {first} ({summary.invalid} invalid point{'s' if summary.invalid != 1 else ''}, "
+                   "each a row with status error)", err=True)
+        sys.exit(2)
     if summary.errors:
         sys.exit(1)
 

@@ -19,6 +19,7 @@ The ``sweep:`` block of a scenario::
 from __future__ import annotations
 
 import csv
+import functools
 import hashlib
 import io
 import itertools
@@ -27,9 +28,12 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
+import time
 from dataclasses import dataclass
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
+from typing import NamedTuple
 
 import yaml
 
@@ -46,6 +50,8 @@ RANGE_KEYS = ("start", "stop", "step")
 RESULT_COLUMNS = ("method", "robustness", "status", "critical_direction", "critical_vector", "pattern",
                   "lp_solves", "seconds", "note")
 META_COLUMNS = ("scenario", "sweep_id", "rows_total")
+ORPHAN_POLL_SECONDS = 0.2  # how often a --jobs worker checks that its parent is alive
+INVALID_POINT = "invalid point: "  # the note of a row whose point the scenario's validation refuses
 
 
 @dataclass(frozen=True)
@@ -56,8 +62,9 @@ class Axis:
     values: tuple
 
 
-@dataclass(frozen=True)
-class Task:
+class Task(NamedTuple):
+    """One row to compute: a grid point (its number and parameter values) with one method."""
+
     row: int
     point: int
     values: tuple
@@ -222,7 +229,7 @@ class Plan:
     def header(self) -> list:
         return ["row", "point", *[a.path for a in self.axes], *RESULT_COLUMNS, *META_COLUMNS]
 
-    @property
+    @functools.cached_property
     def sweep_id(self) -> str:
         """A hash of everything that decides the rows' values (not the shard)."""
         ident = {"format": FORMAT, "scenario": self.scenario.name, "sha256": self.scenario.digest,
@@ -232,13 +239,35 @@ class Plan:
         text = json.dumps(ident, sort_keys=True, default=str, allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
-    def tasks(self):
-        """The rows of this shard, in grid order (a shard takes every N-th point)."""
+    def point_values(self, point: int) -> tuple:
+        """The parameter values of grid point ``point`` (the first axis varies slowest)."""
+        out = []
+        for a in reversed(self.axes):
+            point, i = divmod(point, len(a.values))
+            out.append(a.values[i])
+        return tuple(reversed(out))
+
+    def shard_points(self) -> range:
+        """The grid points of this shard: every N-th, starting at the K-th."""
         k, n = self.shard
+        return range(k - 1, self.points, n)
+
+    @property
+    def shard_rows(self) -> int:
+        return len(self.shard_points()) * len(self.methods)
+
+    def in_shard(self, row: int) -> bool:
+        k, n = self.shard
+        return (row // len(self.methods)) % n == k - 1
+
+    def tasks(self):
+        """The rows of this shard, in grid order (a shard takes every N-th point), generated lazily."""
         m = len(self.methods)
-        for point, values in enumerate(itertools.product(*[a.values for a in self.axes])):
-            if point % n != k - 1:
-                continue
+        if self.shard[1] == 1:
+            points = enumerate(itertools.product(*[a.values for a in self.axes]))
+        else:
+            points = ((p, self.point_values(p)) for p in self.shard_points())
+        for point, values in points:
             for j, method in enumerate(self.methods):
                 yield Task(point * m + j, point, values, method)
 
@@ -246,7 +275,9 @@ class Plan:
 def make_plan(scenario, axes=(), methods=(), search=None, shard=(1, 1), check=True) -> Plan:
     """Combine the scenario's ``sweep:`` block with extra axes (same path: replaced) and methods.
 
-    With ``check``, every point's scenario is validated now, so bad values fail before any work.
+    With ``check``, the first grid point's scenario is validated now, so a bad value there (and
+    any bad path) fails before any work; every other point is validated as it is computed, and
+    one the scenario refuses becomes a row with status ``error`` (see :func:`compute`).
     """
     block_axes, block_methods = (), ()
     if scenario.sweep is not None:
@@ -260,13 +291,12 @@ def make_plan(scenario, axes=(), methods=(), search=None, shard=(1, 1), check=Tr
     methods = tuple(methods) or block_methods or (scenario.settings.method,)
     search = search or scenario.settings.search
     if search not in SEARCHES:
-        raise InputError(f"--search: expected one of {', '.join(SEARCHES)}, got {search!r}")
+        raise InputError(f"--search: expected one of {', '.join(SEARCHES)}, got {search!r}", scenario.path)
     plan = Plan(scenario, tuple(merged.values()), methods, search, tuple(shard))
     if plan.points > MAX_POINTS:
         raise InputError(f"the grid has {plan.points} points (at most {MAX_POINTS})", scenario.path)
     if check:
-        for values in itertools.product(*[a.values for a in plan.axes]):
-            point_scenario(plan, values)
+        point_scenario(plan, plan.point_values(0))
     return plan
 
 
@@ -289,16 +319,22 @@ def _cell(v) -> str:
 
 
 def compute(plan: Plan, task: Task) -> dict:
-    """One row: evaluate the point with the task's method. Solver failures become status ``error``."""
-    sc = point_scenario(plan, task.values)
+    """One row: evaluate the point with the task's method.
+
+    Solver failures become status ``error`` with the message in ``note``; so does a point whose
+    scenario the validation refuses, its note starting with :data:`INVALID_POINT`.
+    """
     rec = {"row": task.row, "point": task.point}
     rec.update({a.path: v for a, v in zip(plan.axes, task.values, strict=True)})
     rec["method"] = task.method
+    failed = {"robustness": None, "status": "error", "critical_direction": None, "critical_vector": None,
+              "pattern": None, "lp_solves": None, "seconds": None}
     try:
-        res = api.evaluate(sc, task.method, plan.search)
+        res = api.evaluate(point_scenario(plan, task.values), task.method, plan.search)
+    except InputError as exc:
+        rec.update(failed, note=INVALID_POINT + str(exc))
     except SolverError as exc:
-        rec.update({"robustness": None, "status": "error", "critical_direction": None, "critical_vector": None,
-                    "pattern": None, "lp_solves": None, "seconds": None, "note": str(exc)})
+        rec.update(failed, note=str(exc))
     else:
         value = res.minimax if res.status == "ok" else (float("inf") if res.status == "unbounded" else None)
         vec = res.critical_vector
@@ -335,7 +371,19 @@ _WORKER_PLAN = None
 def _init_worker(plan):
     global _WORKER_PLAN
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops the pool
+    # A worker whose parent is gone (killed) exits quietly: on a write to the closed result pipe
+    # (SIGPIPE, not a BrokenPipeError traceback), and at once when the watchdog sees it orphaned,
+    # whether it is computing a task still queued or waiting for a pipe lock a dead sibling held.
+    if hasattr(signal, "SIGPIPE"):
+        signal.signal(signal.SIGPIPE, signal.SIG_DFL)
+    threading.Thread(target=_exit_when_orphaned, args=(os.getppid(),), daemon=True).start()
     _WORKER_PLAN = plan
+
+
+def _exit_when_orphaned(parent: int):
+    while os.getppid() == parent:
+        time.sleep(ORPHAN_POLL_SECONDS)
+    os._exit(0)
 
 
 def _work(task):
@@ -344,13 +392,15 @@ def _work(task):
 
 def results(plan: Plan, tasks=None, jobs: int = 1):
     """Yield computed rows in the order of ``tasks`` (default: the whole plan), with ``jobs`` processes."""
-    tasks = list(plan.tasks() if tasks is None else tasks)
-    if jobs <= 1 or len(tasks) <= 1:
-        for t in tasks:
+    tasks = iter(plan.tasks() if tasks is None else tasks)
+    head = list(itertools.islice(tasks, max(jobs, 1)))
+    if jobs <= 1 or len(head) <= 1:
+        for t in itertools.chain(head, tasks):
             yield compute(plan, t)
         return
-    with multiprocessing.Pool(min(jobs, len(tasks)), initializer=_init_worker, initargs=(plan,)) as pool:
-        yield from pool.imap(_work, tasks, chunksize=1)
+    _ = plan.sweep_id  # computed once here, so that the workers receive it with the plan
+    with multiprocessing.Pool(len(head), initializer=_init_worker, initargs=(plan,)) as pool:
+        yield from pool.imap(_work, itertools.chain(head, tasks), chunksize=1)
 
 
 # --------------------------------------------------------------------------------------------
@@ -364,6 +414,7 @@ class _Sink:
         self.plan = plan
         self.kind = kind
         self.lines = {}  # row -> text
+        self.last = -1  # the highest row number in the file
         self.in_order = True
         if resume and self.path.exists():
             self._load()
@@ -374,8 +425,25 @@ class _Sink:
                 self.f.write(csv_line(plan.header, {k: k for k in plan.header}))
                 self.f.flush()
 
-    def _refuse(self, why):
-        raise InputError(f"cannot resume: {why}; write to a new file or drop --resume", str(self.path))
+    def _refuse(self, why, line=None):
+        raise InputError(f"cannot resume: {why}; write to a new file or drop --resume", str(self.path), None, line)
+
+    def _off_grid(self, rec, row, as_text) -> str | None:
+        """Why a row read back from the file is not the grid's row ``row``, or None when it is."""
+        plan = self.plan
+        if not 0 <= row < plan.rows_total:
+            return f"row {row} is outside this sweep's grid of {plan.rows_total} rows"
+        m = len(plan.methods)
+        point, method = row // m, plan.methods[row % m]
+        want = {"point": point, "method": method}
+        want.update(zip([a.path for a in plan.axes], plan.point_values(point), strict=True))
+        for key, value in want.items():
+            got = rec.get(key)
+            same = got == _cell(value) if as_text else _same_json(got, value)
+            if not same:
+                return (f"row {row} has {key}={_cell(got) if as_text else json.dumps(got)}, but this sweep's "
+                        f"grid has {key}={_cell(value)} at that row")
+        return None
 
     def _load(self):
         text = self.path.read_text(encoding="utf-8")
@@ -403,23 +471,27 @@ class _Sink:
                     recs.append((json.loads(line), line))
                 except json.JSONDecodeError:
                     raise InputError("not JSON lines", str(self.path), None, i + 1) from None
-        last = -1
-        for rec, line in recs:
+        first_line = 2 if self.kind == "csv" else 1
+        for i, (rec, line) in enumerate(recs):
             if str(rec.get("sweep_id")) != want:
                 self._refuse(f"it holds rows of another sweep (scenario {rec.get('scenario')!r}, sweep_id "
                              f"{rec.get('sweep_id')}; this one is {self.plan.scenario.name!r}, {want})")
             try:
                 row = int(rec["row"])
             except (KeyError, TypeError, ValueError):
-                self._refuse("a row has no row number")
-            self.in_order = self.in_order and row > last
-            last = max(last, row)
+                self._refuse("a row has no row number", first_line + i)
+            why = self._off_grid(rec, row, self.kind == "csv")
+            if why:
+                self._refuse(why, first_line + i)
+            self.in_order = self.in_order and row > self.last
+            self.last = max(self.last, row)
             self.lines[row] = line
 
     def add(self, row: int, rec: dict):
         line = csv_line(self.plan.header, rec) if self.kind == "csv" else json_line(rec)
-        if self.lines and row < max(self.lines):
+        if row < self.last:
             self.in_order = False
+        self.last = max(self.last, row)
         self.lines[row] = line
         self.f.write(line)
         self.f.flush()
@@ -431,64 +503,118 @@ class _Sink:
             output.write_text(self.path, head + "".join(self.lines[r] for r in sorted(self.lines)))
 
 
+def _same_json(got, value) -> bool:
+    """A value read back from JSON lines is the one a sweep writes for ``value``."""
+    return json.dumps(got, sort_keys=True) == json.dumps(json.loads(json.dumps(value, default=str)), sort_keys=True)
+
+
 @dataclass
 class Summary:
     rows: int  # rows of this shard
     computed: int
     skipped: int  # already in the file (resume)
-    errors: int
+    errors: int  # rows computed with status error (solver failures and invalid points)
+    invalid: int = 0  # of them, points whose scenario the validation refuses
+    first_invalid: str = ""  # the note of the first such row
+
+
+class _InGridOrder:
+    """Holds back rows that arrive early until every row before them (in ``rows``) is written."""
+
+    def __init__(self, rows, write):
+        self.order = iter(rows)
+        self.next = next(self.order, None)
+        self.waiting = {}
+        self.write = write
+
+    def add(self, row, text):
+        self.waiting[row] = text
+        while self.next in self.waiting:
+            self.write(self.waiting.pop(self.next))
+            self.next = next(self.order, None)
 
 
 def run(plan: Plan, path, jsonl=None, jobs: int = 1, resume: bool = False, progress=None,
-        on_row=None) -> Summary:
+        on_row=None, scheduler=None) -> Summary:
     """Compute the plan's rows into the CSV at ``path`` (and JSON lines at ``jsonl``).
 
     ``progress(done, total)`` is called after each row, ``on_row(record)`` with each new row.
+    ``scheduler``: a Dask scheduler address, a ``distributed.Client`` or anything ``Client``
+    accepts (a ``LocalCluster``); the points are then evaluated on its workers (sweep_dask) and
+    each row is written as it arrives, the files put in grid order at the end.
     """
     if jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {jobs}")
+    if scheduler is not None and jobs != 1:
+        raise InputError("--jobs and --scheduler: give one of them (the cluster's workers are the processes)")
     if jsonl is not None and str(jsonl) == "-":
         raise InputError("--jsonl needs a file, not standard output")
     if resume and str(path) == "-":
         raise InputError("--resume needs an output file (-o PATH)")
+    client = owned = None
+    if scheduler is not None:  # before any file is touched: the extra, the address, the connection
+        from . import sweep_dask
+
+        client, owned = sweep_dask.connect(scheduler)
     sinks = []
+    stream = None
     try:
         for p, kind in ((path, "csv"), (jsonl, "jsonl")):
             if p and str(p) != "-":
                 if os.path.dirname(str(p)):
                     os.makedirs(os.path.dirname(str(p)), exist_ok=True)
                 sinks.append(_Sink(p, plan, kind, resume))
-        tasks = list(plan.tasks())
-        todo = [t for t in tasks if any(t.row not in s.lines for s in sinks)] if sinks else tasks
-        if str(path) == "-":
+        total = plan.shard_rows
+        skipped = 0
+        todo = plan.tasks()
+        if sinks:
+            have = set.intersection(*(set(s.lines) for s in sinks))
+            skipped = sum(1 for r in have if plan.in_shard(r))
+            todo = (t for t in todo if any(t.row not in s.lines for s in sinks))
+        stdout = None
+        if str(path) == "-":  # no resume there: every row of the shard, in grid order
             sys.stdout.write(csv_line(plan.header, {k: k for k in plan.header}))
             sys.stdout.flush()
-        skipped = len(tasks) - len(todo)
-        errors = 0
+            m = len(plan.methods)
+            stdout = _InGridOrder((p * m + j for p in plan.shard_points() for j in range(m)),
+                                  lambda text: (sys.stdout.write(text), sys.stdout.flush()))
+        errors = invalid = 0
+        first_invalid = ""
         done = skipped
         if progress:
-            progress(done, len(tasks))
-        for rec in results(plan, todo, jobs):
+            progress(done, total)
+        if client is not None:
+            stream = sweep_dask.results(plan, todo, client)
+        else:
+            stream = results(plan, todo, jobs)
+        for rec in stream:
             row = rec["row"]
             for s in sinks:
                 if row not in s.lines:
                     s.add(row, rec)
-            if str(path) == "-":
-                sys.stdout.write(csv_line(plan.header, rec))
-                sys.stdout.flush()
+            if stdout is not None:
+                stdout.add(row, csv_line(plan.header, rec))
             errors += rec["status"] == "error"
+            if rec["status"] == "error" and str(rec["note"]).startswith(INVALID_POINT):
+                invalid += 1
+                first_invalid = first_invalid or rec["note"]
             done += 1
             if on_row:
                 on_row(rec)
             if progress:
-                progress(done, len(tasks))
+                progress(done, total)
     except BaseException:
+        if stream is not None:
+            stream.close()  # now, not when the traceback goes: stops the pool, cancels the cluster's tasks
         for s in sinks:
             s.close(False)
         raise
+    finally:
+        if owned:
+            client.close()
     for s in sinks:
         s.close(True)
-    return Summary(len(tasks), len(todo), skipped, errors)
+    return Summary(total, total - skipped, skipped, errors, invalid, first_invalid)
 
 
 # --------------------------------------------------------------------------------------------
@@ -537,15 +663,50 @@ def parameter_columns(header) -> list:
     return header[header.index("point") + 1: header.index("method")]
 
 
+class _GridShape:
+    """What merge can check without the scenario: rows numbered point * m + j with m methods.
+
+    Every candidate m (1 to the number of methods there are, dividing rows_total) is kept while
+    each row's point is row // m and the rows at one j name one method; rows of one point must
+    have the same parameter values.
+    """
+
+    def __init__(self, rows_total, params):
+        self.rows_total = rows_total
+        self.params = params
+        self.shapes = {m: {} for m in range(1, len(METHODS) + 1) if rows_total % m == 0}  # m -> {j: method}
+        self.points = {}  # point -> (parameter values, row)
+
+    def why_not(self, rec) -> str | None:
+        r, p, method = rec["row"], rec["point"], rec["method"]
+        if not 0 <= r < self.rows_total:
+            return f"row {r} is outside the sweep's grid of {self.rows_total} rows"
+        alive = {m: js for m, js in self.shapes.items() if r // m == p and js.get(r % m, method) == method
+                 and (r % m in js or method not in js.values())}
+        if not alive:
+            return f"row {r} has point {p} and method {method}, which do not fit its row number in the grid"
+        for m, js in alive.items():
+            js[r % m] = method
+        self.shapes = alive
+        values = tuple(rec[k] for k in self.params)
+        seen = self.points.setdefault(p, (values, r))
+        if seen[0] != values:
+            got = ", ".join(f"{k}={v}" for k, v in zip(self.params, values, strict=True))
+            had = ", ".join(f"{k}={v}" for k, v in zip(self.params, seen[0], strict=True))
+            return f"row {r} has {got}, but row {seen[1]} of the same point {p} has {had}"
+        return None
+
+
 def merge(paths, out="-", partial: bool = False) -> int:
     """Join shard CSVs of one sweep into one file in grid order; returns the number of rows.
 
     Refuses files of different sweeps (scenario, grid, methods or search), conflicting duplicate
-    rows, and, unless ``partial``, missing rows.
+    rows, rows that cannot be points of the grid (:class:`_GridShape`), and, unless ``partial``,
+    missing rows.
     """
     if not paths:
         raise InputError("merge needs at least one sweep CSV")
-    header0 = ident = None
+    header0 = ident = shape = None
     rows = {}
     origin = {}
     for p in paths:
@@ -554,7 +715,7 @@ def merge(paths, out="-", partial: bool = False) -> int:
             header0 = header
         elif header != header0:
             raise InputError(f"its columns differ from {paths[0]}'s: not shards of one sweep", str(p))
-        for rec in recs:
+        for i, rec in enumerate(recs):
             key = (rec["scenario"], rec["sweep_id"], rec["rows_total"])
             if ident is None:
                 ident = key
@@ -563,6 +724,10 @@ def merge(paths, out="-", partial: bool = False) -> int:
                 raise InputError(f"holds rows of another sweep (scenario {key[0]!r}, sweep_id {key[1]}) than "
                                  f"{origin_id} (scenario {ident[0]!r}, sweep_id {ident[1]}): different scenarios "
                                  "or settings", str(p))
+            shape = shape or _GridShape(ident[2], parameter_columns(header0))
+            why = shape.why_not(rec)
+            if why:
+                raise InputError(f"{why}: not a row of this sweep", str(p), None, i + 2)
             r = rec["row"]
             if r in rows:
                 a = {k: v for k, v in rows[r].items() if k != "seconds"}

@@ -1,0 +1,117 @@
+"""Sweeps on a Dask distributed cluster: the workers evaluate points, the client writes the rows.
+
+The plan is sent once to every worker (``scatter`` with ``broadcast``) and each task names it
+by its key, so a task carries one grid point and a method, not the plan; each worker keeps its
+own kinematics cache (``kinematics._MEMO``) across the tasks it runs, as a ``--jobs`` process
+does. At most ``window`` tasks are on the cluster at once; rows come back as they complete and
+:func:`robustness_cli.sweep.run` writes each one at once, putting the files in grid order at the
+end. Needs the ``dask`` extra, on the client and on every worker, beside this package.
+"""
+
+from __future__ import annotations
+
+import itertools
+import uuid
+
+from . import sweep
+from .errors import InputError
+
+INSTALL_HINT = "--scheduler needs Dask distributed: pip install 'robustness-cli[dask]'"
+
+
+class MissingDask(InputError):
+    """dask[distributed] is not installed."""
+
+    def __init__(self):
+        super().__init__(INSTALL_HINT)
+
+    def __str__(self):
+        return INSTALL_HINT
+
+
+class ClusterError(RuntimeError):
+    """The scheduler cannot be reached, or the cluster lost the work (reported with exit status 1)."""
+
+
+def _distributed():
+    try:
+        import distributed
+    except ImportError:
+        raise MissingDask() from None
+    return distributed
+
+
+def connect(scheduler):
+    """(client, owned): a ``distributed.Client`` as given, or a new one for an address or cluster."""
+    distributed = _distributed()
+    if isinstance(scheduler, distributed.Client):
+        return scheduler, False
+    try:
+        if isinstance(scheduler, str):  # a bad address fails here, before a Client half exists
+            from distributed.comm import resolve_address
+
+            resolve_address(scheduler)
+        return distributed.Client(scheduler, set_as_default=False), True
+    except ValueError as exc:
+        raise InputError(f"--scheduler {scheduler}: {exc}") from None
+    except (OSError, TimeoutError) as exc:
+        raise ClusterError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+
+
+def _evaluate(plan, task):
+    """One row, on a worker (the scattered plan arrives as the worker's own object)."""
+    return sweep.compute(plan, task)
+
+
+def results(plan, tasks, scheduler, window: int | None = None):
+    """Yield the rows of ``tasks`` in the order the cluster finishes them.
+
+    ``scheduler``: a ``distributed.Client`` (used as it is), or an address or cluster (a client
+    is made for it and closed at the end). ``window``: tasks on the cluster at once (default
+    four per worker thread, at least 16). Closing the generator (an error or Ctrl-C in the
+    caller) cancels the tasks still queued.
+    """
+    distributed = _distributed()
+    todo = iter(tasks)
+    head = list(itertools.islice(todo, 1))
+    if not head:
+        return
+    todo = itertools.chain(head, todo)
+    _ = plan.sweep_id  # computed once here, so that the workers receive it with the plan
+    client, owned = connect(scheduler)
+    token = uuid.uuid4().hex[:8]
+    pending = set()
+    try:
+        try:
+            plan_ref = client.scatter(plan, broadcast=True, hash=False)
+            threads = sum(client.nthreads().values())
+        except (OSError, TimeoutError) as exc:
+            raise ClusterError(f"the Dask scheduler stopped answering: {exc}") from None
+        window = window or max(16, 4 * threads)
+
+        def submit(task):
+            fut = client.submit(_evaluate, plan_ref, task, key=f"robustness-{plan.sweep_id}-{token}-{task.row}",
+                                pure=False)
+            pending.add(fut)
+            return fut
+
+        queue = distributed.as_completed([submit(t) for t in itertools.islice(todo, window)], loop=client.loop)
+        for fut in queue:
+            pending.discard(fut)
+            try:
+                rec = fut.result()
+            except (distributed.KilledWorker, distributed.CancelledError, OSError, TimeoutError) as exc:
+                raise ClusterError(f"the Dask cluster lost the work: {type(exc).__name__}: {exc}") from None
+            fut.release()
+            nxt = next(todo, None)
+            if nxt is not None:
+                queue.add(submit(nxt))
+            yield rec
+    finally:
+        if pending:
+            try:
+                client.cancel(list(pending))
+            except Exception:  # the scheduler may already be gone; nothing is left to clean
+                pass
+        if owned:
+            client.close()
