@@ -5,7 +5,8 @@ by its key, so a task carries one grid point and a method, not the plan; each wo
 own kinematics cache (``kinematics._MEMO``) across the tasks it runs, as a ``--jobs`` process
 does. At most ``window`` tasks are on the cluster at once; rows come back as they complete and
 :func:`robustness_cli.sweep.run` writes each one at once, putting the files in grid order at the
-end. Needs the ``dask`` extra, on the client and on every worker, beside this package.
+end. The sweep waits for the first worker to join. Needs the ``dask`` extra, on the client and
+on every worker, beside this package.
 """
 
 from __future__ import annotations
@@ -83,6 +84,7 @@ def results(plan, tasks, scheduler, window: int | None = None):
     pending = set()
     try:
         try:
+            client.wait_for_workers(1)  # workers may join late (batch jobs) and leave early: Dask copes
             plan_ref = client.scatter(plan, broadcast=True, hash=False)
             threads = sum(client.nthreads().values())
         except (OSError, TimeoutError) as exc:
