@@ -17,7 +17,6 @@ from click.testing import CliRunner
 from conftest import PAPER, ROBUSTNESS, load_paper, run_cli
 
 from robustness_cli import InputError, sweep
-from robustness_cli import scenario as scenario_mod
 from robustness_cli.cli import main
 
 CORNER = PAPER / "corner.yaml"
@@ -40,11 +39,11 @@ def robustness_exe():
 
 def test_a_large_grid_validates_only_its_first_point_before_work(monkeypatch):
     calls = []
-    real = scenario_mod.with_overrides
-    monkeypatch.setattr(scenario_mod, "with_overrides", lambda sc, o: calls.append(o) or real(sc, o))
+    real = sweep.point_scenario
+    monkeypatch.setattr(sweep, "point_scenario", lambda plan, values: calls.append(values) or real(plan, values))
     plan = corner_plan("friction=0:9.99:0.01", "object.mass=1:100:1")
     assert plan.points == 100_000
-    assert calls == [[("friction", 0.0), ("object.mass", 1.0)]]
+    assert calls == [(0.0, 1.0)]
 
 
 def test_tasks_of_a_shard_are_the_grid_points_of_that_shard():
