@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import errno
+import os
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -136,3 +138,45 @@ def test_json_and_junit_cannot_share_standard_output():
     res = run_cli("check", PAPER / "push-one-finger.yaml", "--json", "-", "--junit", "-")
     assert res.returncode == 2 and res.stdout == ""
     assert len(res.stderr.strip().splitlines()) == 1 and "--junit" in res.stderr
+
+
+def test_bad_report_paths_are_refused_before_any_case_and_failed_writes_are_one_line(tmp_path, monkeypatch):
+    one_finger = str(PAPER / "push-one-finger.yaml")
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "d").mkdir()
+
+    def no_cases(paths):
+        raise AssertionError("a case was evaluated before the output paths were checked")
+
+    with monkeypatch.context() as m:
+        m.setattr(check, "check_files", no_cases)
+        for args, needle in ((["--junit", "d"], "d: --junit: is a folder"),
+                             (["--junit", ""], "--junit: the path is empty"),
+                             (["--json", "r.xml", "--junit", "./r.xml"], "./r.xml: --junit: writes to the same file"),
+                             (["--junit", "d/r.xml", "--json", "d/r.xml"],
+                              "d/r.xml: --junit: writes to the same file as --json")):
+            res = CliRunner().invoke(main, ["check", one_finger, *args])
+            assert res.exit_code == 2, (args, res.output)
+            (line,) = res.stderr.strip().splitlines()
+            assert line.startswith("error: ") and needle in line, (args, line)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d"] and not any((tmp_path / "d").iterdir())
+
+    # through a symbolic link: the link stays, its target gets the report
+    (tmp_path / "report.xml").symlink_to("d/real.xml")
+    res = CliRunner().invoke(main, ["check", one_finger, "--junit", "report.xml", "-q"])
+    assert res.exit_code == 0 and res.output == ""
+    assert (tmp_path / "report.xml").is_symlink()
+    assert ET.parse(tmp_path / "d" / "real.xml").getroot().get("tests") == "1"
+
+    # a full disk: one line, exit 1, the earlier report intact and no temporary file left
+    earlier = (tmp_path / "d" / "real.xml").read_bytes()
+
+    def full(src, dst):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(os, "replace", full)
+    res = CliRunner().invoke(main, ["check", one_finger, "--junit", "report.xml", "-q"])
+    assert res.exit_code == 1
+    assert res.stderr.strip().splitlines() == ["error: report.xml: cannot write: No space left on device"]
+    assert (tmp_path / "d" / "real.xml").read_bytes() == earlier
+    assert sorted(p.name for p in (tmp_path / "d").iterdir()) == ["real.xml"]

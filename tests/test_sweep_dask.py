@@ -203,3 +203,21 @@ def test_the_api_takes_a_scheduler_address(client, reference, tmp_path):
     same = ("robustness", "status", "critical_direction", "critical_vector", "pattern", "lp_solves")
     ref = {r["friction"]: [r[k] for k in same] for r in values(reference)}
     assert [[r[k] for k in same] for r in values(out)] == [ref["0.1"], ref["0.2"]]
+
+
+def test_a_cluster_sweep_into_a_symlink_resumes_and_rewrites_its_target_in_grid_order(client, reference, tmp_path):
+    (tmp_path / "d").mkdir()
+    link, jl_link = tmp_path / "rows.csv", tmp_path / "rows.jsonl"
+    link.symlink_to("d/real.csv")
+    jl_link.symlink_to("d/real.jsonl")
+    odd = sweep.make_plan(load_paper("corner"), [sweep.parse_axis(GRID)], ("paper",), shard=(2, 2))
+    sweep.run(odd, link, jl_link, jobs=1)  # rows 1, 3, ..., 41: the cluster's rows go in before them
+    assert len((tmp_path / "d" / "real.csv").read_text().splitlines()) == 22
+    summary = sweep.run(corner_plan(), link, jl_link, resume=True, scheduler=client)
+    assert (summary.skipped, summary.computed) == (21, 21)
+    assert link.is_symlink() and jl_link.is_symlink()  # the grid-order rewrite replaced the targets, not the links
+    assert values(tmp_path / "d" / "real.csv") == values(reference)
+    rows = [strict_json(line)["row"] for line in (tmp_path / "d" / "real.jsonl").read_text().splitlines()]
+    assert rows == list(range(42))
+    assert sorted(os.listdir(tmp_path)) == ["d", "rows.csv", "rows.jsonl"]
+    assert sorted(os.listdir(tmp_path / "d")) == ["real.csv", "real.jsonl"]  # no temporary file left
