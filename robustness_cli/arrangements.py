@@ -18,8 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: relative size below which a singular value or a form's value counts as zero
-RANK_TOL = 1e-9
+from .tolerances import RANK_TOL
 
 
 @dataclass(frozen=True, eq=False)

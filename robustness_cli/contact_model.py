@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import geometry
+from .patterns import sector_signs
 from .scenario import Scenario
 
 
@@ -68,18 +69,6 @@ class ContactModel:
     def eligible(self) -> np.ndarray:
         """Indices of contacts not in actual sliding: the ones that may virtually slide."""
         return np.flatnonzero(~self.sliding)
-
-
-def sector_signs(p: int) -> tuple:
-    """Sign vectors of the 2p open sectors cut by p lines through the origin of a tangent plane,
-    at angles k pi / p from t1. For p = 2 the four quadrants (+,+), (+,-), (-,+), (-,-)."""
-    if p == 2:
-        return ((1, 1), (1, -1), (-1, 1), (-1, -1))
-    out = []
-    for c in range(2 * p):
-        th = np.pi / 2 + (c + 0.5) * np.pi / p  # sector midpoints; boundaries at pi/2 + k pi/p
-        out.append(tuple(int(np.sign(np.cos(th - k * np.pi / p))) for k in range(p)))
-    return tuple(out)
 
 
 def sliding_lines(t1, t2, p: int) -> np.ndarray:

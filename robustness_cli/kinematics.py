@@ -26,39 +26,9 @@ from . import arrangements, tolerances
 from .contact_model import ContactModel
 from .geometry import skew
 from .lp import INFEASIBLE, OPTIMAL, LinearProgram
+from .patterns import pattern_text
 
-QUADRANTS = {1: (1, 1), 2: (1, -1), 3: (-1, 1), 4: (-1, -1)}
 INF = float("inf")
-
-
-def _code_words(model, code) -> str:
-    if model is None or model.line_count == 2:
-        s1, s2 = QUADRANTS[code]
-        return f"{'+' if s1 > 0 else '-'}t1 {'+' if s2 > 0 else '-'}t2"
-    return f"sector {code} of {2 * model.line_count}"
-
-
-def describe(model: ContactModel, pattern) -> str:
-    """A pattern in words: which contacts virtually slide, and in which sign quadrant."""
-    parts = [f"{model.names[i]} ({_code_words(model, code)})" for i, code in enumerate(pattern) if code]
-    if not parts:
-        return "no virtual sliding"
-    return "virtual sliding at " + ", ".join(parts)
-
-
-def pattern_text(pattern, model: ContactModel | None = None) -> str:
-    """Compact form for tables: one token per contact, 0 or the signs (e.g. '0 +- ++ 0'), or the
-    sector number (e.g. 's7') with more than two sign lines."""
-    out = []
-    for code in pattern:
-        if not code:
-            out.append("0")
-        elif model is None or model.line_count == 2:
-            s1, s2 = QUADRANTS[code]
-            out.append(("+" if s1 > 0 else "-") + ("+" if s2 > 0 else "-"))
-        else:
-            out.append(f"s{code}")
-    return " ".join(out)
 
 
 @dataclass
@@ -190,7 +160,7 @@ class VirtualSliding:
         rs = self.rs
         y = ray / scale
         support = np.flatnonzero(np.abs(y) > tolerances.RAY_SUPPORT)
-        if np.max(np.abs(self.matrix[support].T @ y[support]), initial=0.0) > 1e-7:
+        if np.max(np.abs(self.matrix[support].T @ y[support]), initial=0.0) > tolerances.FARKAS_RESIDUAL:
             return None
         lo_all, hi_all = [], []
         for r in support:
@@ -207,7 +177,7 @@ class VirtualSliding:
                     ok = False
                     break
                 total += yi * b
-            if ok and total > 1e-7:
+            if ok and total > tolerances.FARKAS_MARGIN:
                 break
         else:
             return None
@@ -248,7 +218,7 @@ class VirtualSliding:
             if np.linalg.norm(g) > tolerances.ZERO_LENGTH:
                 w[cols] -= g * (u[0] / (g @ g))
                 u = rows @ w
-        scale = max(np.max(np.abs(w[:6])), 1e-300)
+        scale = max(np.max(np.abs(w[:6])), tolerances.SCALE_FLOOR)
         if abs(u[0]) > tolerances.NORMAL_SLACK * scale * (1.0 + np.linalg.norm(m.lever[contact])):
             return None
         if np.any(np.array(m.signs(code)) * u[1:] < tolerances.SIGN_MARGIN * scale):
@@ -369,7 +339,7 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
     code_of = np.zeros(1 << p, dtype=int)
     for c, sg in enumerate(model.sectors):
         code_of[int(sum(b for b, sk in zip(bit, sg, strict=True) if sk > 0))] = c + 1
-    tol = arrangements.RANK_TOL
+    tol = tolerances.RANK_TOL
     n_scale = np.maximum(np.linalg.norm(normals, axis=1), tolerances.ZERO_LENGTH)
     line_scale = np.maximum(np.linalg.norm(lines, axis=2), tolerances.ZERO_LENGTH)  # (p, contacts)
 

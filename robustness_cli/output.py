@@ -18,9 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
+from . import tolerances
 from .errors import InputError
-from .kinematics import pattern_text
-from .measure import Result
+from .measure import Cell, PatternRow, Result
+from .patterns import pattern_text
 
 FORMAT = "robustness-cli/1"
 
@@ -119,6 +120,36 @@ def dumps(doc) -> str:
     return json.dumps(doc, indent=2, allow_nan=False) + "\n"
 
 
+def value_text(v: float, capped: bool = False) -> str:
+    """A value of LP (34) in a CSV cell: a number, inf, -inf, or >=x when the search stopped at x."""
+    if v == float("inf"):
+        return "inf"
+    if v == -float("inf"):
+        return "-inf"
+    return (">=" if capped else "") + repr(float(v))
+
+
+#: what a CSV cell adds to its value for how the search decided it (measure.Cell.by)
+DECIDED_BY = {"lp": "", "probe": " (least-friction point admitted)", "relaxation": " (relaxation admitted)"}
+
+
+def cell_text(cell: Cell) -> str:
+    return value_text(cell.value, cell.capped) + DECIDED_BY[cell.by]
+
+
+def row_note(result: Result, row: PatternRow) -> str:
+    """Why a CSV row is there, or why its cells are empty."""
+    if row.kinematic == "relaxed":  # the earlier measure itself, or the fast search's root relaxation
+        if result.method != "paper":
+            return ""
+        return "upper bound: the codes every maximal pattern shares, the rest relaxed"
+    if row.kinematic == "infeasible":
+        return f"kinematically infeasible after {row.depth} contacts; extensions skipped"
+    if result.search == "fast" and not row.cells:
+        return "never needed: bounded by dual certificates"
+    return ""
+
+
 def csv_rows(result: Result):
     n = len(result.model.directions)
     header = ["pattern", "B", "S", "kinematic", "maximal", "equilibrium", "note"] + [f"d{i}" for i in range(n)]
@@ -131,8 +162,8 @@ def csv_rows(result: Result):
             text = pattern_text(row.pattern, result.model)
             b = " ".join("1" if c else "0" for c in row.pattern)
             s = text
-        yield [text, b, s, row.kinematic, _flag(row.maximal), _flag(row.equilibrium), row.note] + \
-            [row.cells.get(i, "") for i in range(n)]
+        yield [text, b, s, row.kinematic, _flag(row.maximal), _flag(row.equilibrium), row_note(result, row)] + \
+            [cell_text(row.cells[i]) if i in row.cells else "" for i in range(n)]
 
 
 def _flag(v):
@@ -190,7 +221,7 @@ def fmt(v) -> str:
 
 def direction_words(vector) -> str:
     names = ["fx", "fy", "fz", "mx", "my", "mz"]
-    nz = [(names[k], x) for k, x in enumerate(vector) if abs(x) > 1e-12]
+    nz = [(names[k], x) for k, x in enumerate(vector) if abs(x) > tolerances.NAMED_COMPONENT]
     if len(nz) == 1:
         return ("+" if nz[0][1] > 0 else "-") + nz[0][0]
     return " ".join(("+" if x > 0 else "-") + n for n, x in nz)

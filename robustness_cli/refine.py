@@ -22,10 +22,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import output, tolerances
+from . import output
 from .errors import InputError
-from .kinematics import describe
 from .measure import PatternSearch, Result, force_lp
+from .patterns import describe
+from .tolerances import value_slack
 
 INF = math.inf
 DEFAULT_BUDGET = 300
@@ -55,10 +56,6 @@ class Refined:
         return self.value < self.original
 
 
-def _slack(v: float) -> float:
-    return tolerances.VALUE_ATOL + tolerances.VALUE_RTOL * abs(v)
-
-
 class _Paper:
     """f(l) for the paper's measure: PatternSearch over the maximal patterns."""
 
@@ -67,8 +64,8 @@ class _Paper:
         self.start_solves = self.search.lp_solves
 
     def __call__(self, l, cap):
-        value, j, _, reached, _ = self.search.along(l, cap)
-        return value, reached, j
+        found = self.search.along(l, cap)
+        return found.value, found.reached, found.pattern
 
     def words(self, j):
         return None if j is None else describe(self.search.model, self.search.patterns[j])
@@ -88,8 +85,8 @@ class _Relaxed:
 
     def __call__(self, l, cap):
         self.lp.set_direction(np.linalg.solve(self.model.scaling_factor, l))
-        value, _, capped, _ = self.lp.solve("LP (34) without static-friction constraints, a refined direction", cap)
-        return value, capped, None
+        sol = self.lp.solve("LP (34) without static-friction constraints, a refined direction", cap)
+        return sol.value, sol.capped, None
 
     def words(self, j):
         return "every contact keeps its whole friction cone"
@@ -141,7 +138,7 @@ def refine(result: Result, budget: int = DEFAULT_BUDGET, starts: int = DEFAULT_S
         return done(note="the value is -inf: no direction can be lower")
     if result.status == "no-equilibrium":
         return done(note="no pattern holds the object even without a disturbance: nothing to refine")
-    if best <= _slack(0.0) and result.status == "ok":
+    if best <= value_slack(0.0) and result.status == "ok":
         return done(note="the value is 0 and an equilibrium exists: no direction is lower than 0")
     if result.method == "paper":
         f = _Paper(model)
@@ -169,7 +166,7 @@ def refine(result: Result, budget: int = DEFAULT_BUDGET, starts: int = DEFAULT_S
                 y = math.cos(h) * x + math.sin(h) * u
                 y /= np.linalg.norm(y)
                 value, reached, j = ev(y, state["best"])
-                if not reached and value < state["best"] - _slack(state["best"]):
+                if not reached and value < state["best"] - value_slack(state["best"]):
                     state.update(best=value, l=y, j=j)
                     ahead = -math.sin(h) * x + math.cos(h) * u
                     ahead /= np.linalg.norm(ahead)

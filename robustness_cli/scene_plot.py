@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from . import geometry
+from . import geometry, tolerances
 from .environment import Pose
 from .errors import InputError
 from .plotting import save_figure
@@ -154,7 +154,7 @@ def render(scenario, out, result: dict | None = None, elev: float = 22.0, azim: 
                 scale = 0.5 * size / big
                 ax.quiver(*com_w, *(scale * f), color=COLOURS["disturbance"], linewidth=2.6,
                           arrow_length_ratio=0.18, label=f"critical force |f| = {np.linalg.norm(f):.3g}")
-                if np.linalg.norm(m) > 1e-12 * big:
+                if np.linalg.norm(m) > tolerances.DRAWN_MOMENT * big:
                     ax.quiver(*com_w, *(scale * m), color=COLOURS["disturbance"], linewidth=1.4,
                               linestyle="--", arrow_length_ratio=0.18,
                               label=f"critical moment axis |m| = {np.linalg.norm(m):.3g}")

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 from . import api, output
 from .errors import InputError
 from .scenario import with_overrides
+from .tolerances import ABSOLUTE_SPREAD
 
 RELATIVE_SPREAD = 0.01  # values that differ by more than 1% of the largest get a warning
-ABSOLUTE_SPREAD = 1e-6  # below this, values count as equal (the tool's values near 0)
 MAX_ANGLES = 100
 
 

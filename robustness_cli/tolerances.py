@@ -7,6 +7,10 @@ LP_FEASIBILITY = 1e-9
 VALUE_ATOL = 1e-7
 VALUE_RTOL = 1e-7
 
+#: Relative size below which a singular value or a linear form's value counts as zero (the rank
+#: and sign tests of the velocity arrangements, arrangements.py and kinematics.py).
+RANK_TOL = 1e-9
+
 #: A vector shorter than this is treated as zero (normals, tangents, sliding directions).
 ZERO_LENGTH = 1e-9
 
@@ -29,10 +33,57 @@ FRICTION_SIGN_SLACK = 1e-9
 #: A dual-ray entry larger than this (relative to the largest entry) is part of a conflict.
 RAY_SUPPORT = 1e-9
 
+#: A Farkas certificate of LP (28) verifies when |A^T y| stays below FARKAS_RESIDUAL and its
+#: bound y . b exceeds FARKAS_MARGIN (y scaled to largest entry 1).
+FARKAS_RESIDUAL = 1e-7
+FARKAS_MARGIN = 1e-7
+
+#: The smallest scale a relative test is taken against (a zero witness velocity has no scale).
+SCALE_FLOOR = 1e-300
+
+#: Row duals of LP (34) are a bound when the reduced costs on zeta and on the open k columns are
+#: within DUAL_REDUCED_COST (relative to the largest dual) of zero and below it, and their bound
+#: y . b agrees with the LP's value within DUAL_VALUE_MATCH (relative); a closed column whose
+#: reduced cost exceeds DUAL_REDUCED_COST is one the bound needs closed.
+DUAL_REDUCED_COST = 1e-7
+DUAL_VALUE_MATCH = 1e-6
+
+#: A certificate bounds another disturbance direction d only where y_eq . d exceeds this.
+CERTIFICATE_ALPHA = 1e-9
+
+#: A cone edge whose tangential part along a sign line is within SECTOR_EDGE of zero lies on the
+#: sector boundary; the pyramid has a sector's boundary ray when a unit tangential edge is within
+#: SECTOR_EDGE of it (cosine above 1 - SECTOR_EDGE).
+SECTOR_EDGE = 1e-12
+
 #: Symmetric positive definiteness check for a scaling matrix: smallest eigenvalue above this times
-#: the largest, and asymmetry below SYMMETRY.
+#: the largest, and asymmetry below SYMMETRY (relative; also for an inertia tensor).
 SPD_MIN_RATIO = 1e-12
 SYMMETRY = 1e-9
+
+#: A tangent hint whose part in the tangent plane is shorter than this (relative to the hint) is
+#: parallel to the normal.
+TANGENT_PARALLEL = ZERO_LENGTH * 1e3
+
+#: Basis sensitivity: values closer than this count as equal (the tool's values near 0).
+ABSOLUTE_SPREAD = 1e-6
+
+#: Text and pictures: a direction's component within NAMED_COMPONENT of zero is not named (+fx);
+#: a disturbance moment below DRAWN_MOMENT times the force is not drawn.
+NAMED_COMPONENT = 1e-12
+DRAWN_MOMENT = 1e-12
+
+
+def value_slack(v: float) -> float:
+    """How far a robustness value near ``v`` may be off and still count as ``v``."""
+    return VALUE_ATOL + VALUE_RTOL * abs(v)
+
+
+def beats(v: float, best: float) -> bool:
+    """v is larger than best by more than the value tolerance (anything beats -inf)."""
+    if best == -float("inf"):
+        return v > -float("inf")
+    return v > best + value_slack(best)
 
 
 def values_equal(a: float, b: float) -> bool:
@@ -42,6 +93,7 @@ def values_equal(a: float, b: float) -> bool:
     if abs(a) == float("inf") or abs(b) == float("inf"):
         return False
     return abs(a - b) <= VALUE_ATOL + VALUE_RTOL * max(abs(a), abs(b))
+
 
 #: Geometry (bodies.py, environment.py). Lengths are relative to the object's size, the diagonal
 #: of its bounding box. Two vertices closer than COINCIDENT coincide; a face's vertices may be

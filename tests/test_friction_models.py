@@ -7,7 +7,7 @@ import pytest
 from conftest import box_on_floor, floor_face, load_paper, model_of, paper_path, run_cli, scenario
 
 from robustness_cli import evaluate, kinematics
-from robustness_cli.contact_model import sector_signs
+from robustness_cli.patterns import sector_signs
 
 
 @pytest.mark.parametrize("p", [2, 3, 4, 6])

@@ -9,8 +9,9 @@ import pytest
 from conftest import box_on_floor, load_paper, model_of, scenario
 from scipy.optimize import linprog
 
-from robustness_cli import kinematics
-from robustness_cli.kinematics import QUADRANTS, VirtualSliding, enumerate_patterns, maximal_among, maximal_patterns
+from robustness_cli import patterns
+from robustness_cli.kinematics import VirtualSliding, enumerate_patterns, maximal_among, maximal_patterns
+from robustness_cli.patterns import QUADRANTS
 
 
 @pytest.fixture(scope="module")
@@ -82,11 +83,11 @@ def test_signs_text_and_words():
     m = model_of(load_paper("push-two-fingers"))
     assert m.signs(0) == (0, 0)
     assert [m.signs(c) for c in (1, 2, 3, 4)] == [(1, 1), (1, -1), (-1, 1), (-1, -1)]
-    assert kinematics.pattern_text((0, 1, 2, 3, 4)) == "0 ++ +- -+ --"
-    assert kinematics.describe(m, (0,) * m.size) == "no virtual sliding"
+    assert patterns.pattern_text((0, 1, 2, 3, 4)) == "0 ++ +- -+ --"
+    assert patterns.describe(m, (0,) * m.size) == "no virtual sliding"
     p = [0] * m.size
     p[m.names.index("finger-left")] = 2
-    words = kinematics.describe(m, p)
+    words = patterns.describe(m, p)
     assert "finger-left (+t1 -t2)" in words and "finger-right" not in words
 
 

@@ -7,7 +7,7 @@ import pytest
 from conftest import box_on_floor, evaluate, floor_face, load_paper, model_of, paper_result, r_norm, scenario
 
 from robustness_cli import kinematics, measure
-from robustness_cli.kinematics import QUADRANTS
+from robustness_cli.patterns import QUADRANTS
 from robustness_cli.tolerances import values_equal
 
 G = 9.8
@@ -162,7 +162,7 @@ def test_exhaustive_direction_values_are_max_over_patterns():
         best = -np.inf
         for p in feasible:
             lp.set_pattern(p)
-            best = max(best, lp.solve("check")[0])
+            best = max(best, lp.solve("check").value)
         assert values_equal(best, r.direction_values[i])
 
 
@@ -204,13 +204,13 @@ def test_force_lp_unbounded_and_infeasible_are_infinities():
     lp.set_pattern(None)
     lp.set_direction(int(np.flatnonzero((m.directions == [0, 0, -1, 0, 0, 0]).all(axis=1))[0]))
     # pulled up by gravity, pushed down by the disturbance: any zeta above 9.8 holds
-    v = lp.solve("down")[0]
+    v = lp.solve("down").value
     assert v == np.inf
     lp.set_direction(int(np.flatnonzero((m.directions == [0, 0, 1, 0, 0, 0]).all(axis=1))[0]))
-    v = lp.solve("up")[0]
+    v = lp.solve("up").value
     assert v == pytest.approx(-9.8)
     lp.set_direction(int(np.flatnonzero((m.directions == [1, 0, 0, 0, 0, 0]).all(axis=1))[0]))
-    assert lp.solve("sideways")[0] == -np.inf
+    assert lp.solve("sideways").value == -np.inf
 
 
 @pytest.mark.parametrize("layout", [measure.ForceLP, measure.ColumnForceLP])
@@ -228,10 +228,10 @@ def test_a_set_of_codes_relaxes_each_of_them(layout):
         for i in (3, 17, 51):
             lp.set_direction(i)
             lp.set_pattern(hull)
-            bound = lp.solve("hull")[0]
+            bound = lp.solve("hull").value
             for p in group:
                 lp.set_pattern(p)
-                assert lp.solve("member")[0] <= bound + 1e-7 * max(1.0, abs(bound))
+                assert lp.solve("member").value <= bound + 1e-7 * max(1.0, abs(bound))
 
 
 def test_an_admitted_least_friction_point_attains_z():
@@ -252,6 +252,6 @@ def test_an_admitted_least_friction_point_attains_z():
             for j in hits[:3]:
                 lp.set_pattern(ps.patterns[j])
                 lp.set_direction(i)
-                assert lp.solve("admitted")[0] >= z - 1e-7 * z
+                assert lp.solve("admitted").value >= z - 1e-7 * z
             admitted += len(hits) > 0
     assert admitted >= 10

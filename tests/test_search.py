@@ -71,8 +71,8 @@ def test_pattern_search_along_matches_the_direction_set():
     fast = paper_result("push-two-fingers")
     ps = measure.PatternSearch(fast.model)
     for i in (0, 2, 7, 40):
-        by_index = ps.direction(i)[0]
-        by_vector = measure.PatternSearch(fast.model).along(fast.model.directions[i])[0]
+        by_index = ps.direction(i).value
+        by_vector = measure.PatternSearch(fast.model).along(fast.model.directions[i]).value
         assert by_index == pytest.approx(by_vector, rel=1e-9, abs=1e-9)
 
 

@@ -1,0 +1,43 @@
+"""The robustness measure of Section IV: LP (34) per pattern and direction, and eq. (33).
+
+    z = min_i max_j z_ij,   z_ij = LP (34) for pattern j along direction l_i            (33)
+
+- force_lp.py: LP (34) in its two layouts (the pattern in row bounds, or in column bounds);
+- certificates.py, admission.py: dual bounds of solved LPs; which patterns admit a solution;
+- search.py: max over the maximal patterns along one direction, by branch and bound;
+- fast.py: eq. (33) with that search; exhaustive.py: Steps 1 to 4 of Section IV-B as written;
+  relaxed.py: the earlier measure of reference [10];
+- result.py: what an evaluation found, as plain data (output.py writes it).
+"""
+
+from __future__ import annotations
+
+import time
+
+from ..contact_model import ContactModel
+from ..patterns import FREE
+from .exhaustive import exhaustive
+from .fast import fast
+from .force_lp import ColumnForceLP, ColumnLayout, ForceLP, ForceModel, ForceSolution, force_lp
+from .relaxed import relaxed
+from .result import Cell, PatternRow, Result
+from .search import DirectionValue, PatternSearch
+
+INF = float("inf")
+
+__all__ = ["evaluate", "Result", "PatternRow", "Cell", "PatternSearch", "DirectionValue", "force_lp", "ForceLP",
+           "ColumnForceLP", "ColumnLayout", "ForceModel", "ForceSolution", "INF", "FREE"]
+
+
+def evaluate(model: ContactModel, method: str = "paper", search: str = "fast") -> Result:
+    """Eq. (33) for one contact model: ``method`` paper or no-static-friction, ``search`` fast or
+    exhaustive."""
+    t0 = time.perf_counter()
+    if method == "no-static-friction":
+        res = relaxed(model, search)
+    elif search == "exhaustive":
+        res = exhaustive(model)
+    else:
+        res = fast(model)
+    res.seconds = time.perf_counter() - t0
+    return res

@@ -1,0 +1,45 @@
+"""Which patterns admit a force solution of LP (34): their sign constraints (29), (30) hold at it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import tolerances
+
+
+class Admission:
+    """The sign constraints of a list of patterns, tested at once against friction components."""
+
+    def __init__(self, model, patterns):
+        self.codes = np.array(patterns, dtype=np.intp).reshape(len(patterns), model.size)
+        self.sector_signs = np.array(model.sectors, dtype=np.int8).reshape(len(model.sectors), model.line_count)
+        self.sliding = model.sliding
+        self.width = 1 + len(model.sectors)  # codes 0..2p
+        self.flat = np.arange(model.size)[None, :] * self.width + self.codes  # into code_holds(...).ravel()
+
+    def code_holds(self, friction) -> np.ndarray:
+        """(contacts, codes): does code c's constraint hold at contact i's friction components?
+        Code 0 needs no friction; a sector code friction against its signs (eq. 29); contacts
+        in actual sliding have no constraint."""
+        slack = tolerances.FRICTION_SIGN_SLACK * max(1.0, float(np.max(np.abs(friction), initial=0.0)))
+        at_most = friction <= slack  # (contacts, p)
+        at_least = friction >= -slack
+        sector = np.where(self.sector_signs[None] > 0, at_most[:, None, :], at_least[:, None, :]).all(axis=2)
+        ok = np.concatenate([(at_most & at_least).all(axis=1)[:, None], sector], axis=1)
+        ok[self.sliding] = True
+        return ok
+
+    def holds(self, friction, among=None) -> np.ndarray:
+        """(patterns, contacts): does each contact's sign constraint hold at ``friction``?"""
+        flat = self.flat if among is None else self.flat[among]
+        return self.code_holds(friction).ravel()[flat]
+
+    def all(self, friction, among=None) -> np.ndarray:
+        """Every pattern (of ``among``, default all) whose sign constraints hold, in order."""
+        hit = np.flatnonzero(self.holds(friction, among).all(axis=1))
+        return hit if among is None else np.asarray(among)[hit]
+
+    def first(self, friction, among=None) -> int | None:
+        """The first pattern (of ``among``, default all) whose sign constraints hold."""
+        hit = self.all(friction, among)
+        return int(hit[0]) if len(hit) else None

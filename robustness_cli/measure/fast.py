@@ -1,0 +1,75 @@
+"""Eq. (33) by the fast search: the value of the exhaustive search with a small fraction of its LPs.
+
+- Only maximal patterns can attain the max in eq. (33): a sub-pattern's force set lies in its
+  extension's (zero friction meets any sign constraint). They come from the flats of the
+  velocity arrangement, without LPs (kinematics.maximal_by_flats).
+- Z is the smallest value known to be attained by some direction. A direction stops as soon as
+  one pattern reaches Z. First tries: the most recent winners, and the least-friction point at
+  zeta = Z of the relaxation of every pattern (zero friction meets every sign constraint, so
+  some pattern often admits it), whichever has reached Z more often first. Then a branch and
+  bound over groups of patterns (search.DirectionSearch), whose root is the relaxed LP of
+  reference [10] with the codes every pattern shares.
+- Every solved LP leaves a dual bound that holds for all patterns whose bounds it uses, in every
+  direction (scaled); directions are taken in the order of these bounds.
+- Once Z <= 0 and some pattern holds the object with no disturbance, every remaining direction
+  is at least 0 >= Z: the search ends.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..contact_model import ContactModel
+from ..tolerances import value_slack
+from .result import PatternRow, Result, enumeration_counts, result_of
+from .search import PatternSearch
+
+INF = float("inf")
+
+
+def fast(model: ContactModel) -> Result:
+    """Eq. (33) over the model's direction set with the fast search."""
+    ps = PatternSearch(model)
+    n = len(model.directions)
+    eq_pattern = ps.equilibrium_pattern
+    values = np.full(n, -INF)
+    exact = np.zeros(n, dtype=bool)
+    witness = {}  # direction -> its DirectionValue
+    z, crit = INF, None
+
+    def settled():  # no remaining direction can lower the minimum
+        return z == -INF or (z <= value_slack(0.0) and eq_pattern is not None)
+
+    remaining = list(range(n))
+    while remaining and not settled():
+        # the direction with the smallest bound from dual certificates that cover every pattern
+        i = remaining.pop(int(np.argmin(ps.certs.global_bound[remaining])))
+        found = ps.direction(i, z)
+        values[i] = found.value
+        witness[i] = found
+        if found.reached and crit is not None:
+            upper = found.upper
+            exact[i] = found.value >= upper - value_slack(upper) if np.isfinite(upper) else found.value == INF
+            continue
+        exact[i] = True
+        if crit is None or found.value < z:
+            z, crit = found.value, i
+    if eq_pattern is not None:
+        for i in remaining:  # never searched: at least 0, the value of the equilibrium
+            values[i] = max(values[i], 0.0)
+
+    counts = enumeration_counts(ps.enumeration)
+    counts["force_lp_solves"] = ps.force_lp_solves
+    counts["lp_solves"] = ps.lp_solves
+    minimax = z if n else INF
+    pattern, forces = None, None
+    if crit is not None and minimax < INF and crit in witness:
+        found = witness[crit]
+        pattern = ps.patterns[found.pattern] if found.pattern is not None else None
+        forces = ps.lp.contact_forces(found.x) if found.x is not None else None
+    rows = [PatternRow(None, "relaxed", None, ps.relaxed_equilibrium, ps.relaxed_cells)]
+    rows += [PatternRow(p, "feasible", True, ps.equilibrium_of.get(j), ps.cells[j]) for j, p in enumerate(ps.patterns)]
+    return result_of(method="paper", search="fast", model=model, minimax=minimax,
+                     equilibrium=eq_pattern is not None, critical_direction=crit, critical_pattern=pattern,
+                     critical_forces=forces, direction_values=values, direction_exact=exact, counts=counts,
+                     pattern_rows=rows)
