@@ -4,20 +4,21 @@ from __future__ import annotations
 
 
 class InputError(Exception):
-    """Bad input: names the file, the key, the YAML line where known, and what is wrong."""
+    """Bad input: names the file, the key, the YAML line where known (or the ``--set`` override
+    the value came from), and what is wrong."""
 
     def __init__(self, message: str, file: str | None = None, key: str | None = None,
-                 line: int | None = None):
+                 line: int | None = None, override: str | None = None):
         super().__init__(message)
         self.message = message
         self.file = file
         self.key = key
         self.line = line
+        self.override = override  # e.g. "--set friction=abc": the value is not from the file
 
     def __str__(self) -> str:
         where = self.file or "<scenario>"
         if self.line is not None:
             where += f":{self.line}"
-        if self.key:
-            return f"{where}: {self.key}: {self.message}"
-        return f"{where}: {self.message}"
+        parts = [where] + [p for p in (self.override, self.key) if p]
+        return ": ".join(parts + [self.message])

@@ -5,15 +5,8 @@ The grid comes from the scenario's ``sweep:`` block and from ``PATH=START:STOP:S
 once per method, giving one row per (point, method) in grid order (the tidy, long format).
 Rows are appended and flushed one at a time, so an interrupted sweep leaves a valid file that
 ``resume=True`` completes. Every row carries the sweep's identity (``sweep_id``: a hash of the
-scenario text, the grid, the methods and the search), which resume and merge check.
-
-The ``sweep:`` block of a scenario::
-
-    sweep:
-      parameters:                          # dotted path -> range or list of values
-        friction: {start: 0, stop: 2, step: 0.1}
-        object.pose.angle_deg: [0, 10, 20]
-      methods: [paper, no-static-friction] # optional; default the scenario's method
+scenario text, the grid, the methods and the search), which resume and merge check. The
+``sweep:`` block of a scenario is read and checked with the scenario (scenario/sweep_block.py).
 """
 
 from __future__ import annotations
@@ -28,7 +21,6 @@ import os
 import signal
 import sys
 from dataclasses import dataclass
-from decimal import Decimal, InvalidOperation
 from pathlib import Path
 
 import yaml
@@ -37,23 +29,12 @@ from . import api, output
 from . import scenario as scenario_mod
 from .errors import InputError
 from .lp import SolverError
-from .scenario import METHODS, SEARCHES
+from .scenario import MAX_POINTS, METHODS, SEARCHES, Axis, frange
 
 FORMAT = "robustness-cli/sweep-1"
-MAX_POINTS = 1_000_000
-BLOCK_KEYS = ("parameters", "methods")
-RANGE_KEYS = ("start", "stop", "step")
 RESULT_COLUMNS = ("method", "robustness", "status", "critical_direction", "critical_vector", "pattern",
                   "lp_solves", "seconds", "note")
 META_COLUMNS = ("scenario", "sweep_id", "rows_total")
-
-
-@dataclass(frozen=True)
-class Axis:
-    """One swept parameter: a dotted scenario path and its values in order."""
-
-    path: str
-    values: tuple
 
 
 @dataclass(frozen=True)
@@ -66,24 +47,6 @@ class Task:
 
 # --------------------------------------------------------------------------------------------
 # grid specifications
-
-def frange(start, stop, step, where="") -> tuple:
-    """start, start + step, ... up to stop inclusive, in decimal (so 0:1:0.1 gives 0.3, not 0.30000000000000004)."""
-    try:
-        a, b, s = (Decimal(repr(float(x))) for x in (start, stop, step))
-    except (InvalidOperation, ValueError, TypeError, OverflowError):
-        raise InputError(f"{where}start, stop and step must be numbers") from None
-    if not all(x.is_finite() for x in (a, b, s)):
-        raise InputError(f"{where}start, stop and step must be finite")
-    if s <= 0:
-        raise InputError(f"{where}step must be positive, got {float(s):g}")
-    if b < a:
-        raise InputError(f"{where}stop ({float(b):g}) is below start ({float(a):g})")
-    n = int((b - a) / s) + 1
-    if n > MAX_POINTS:
-        raise InputError(f"{where}{n} values is too many (at most {MAX_POINTS})")
-    return tuple(float(a + i * s) for i in range(n))
-
 
 def _scalar(text: str, where: str):
     try:
@@ -118,54 +81,6 @@ def parse_axis(text: str) -> Axis:
         return Axis(path, frange(*nums, where=where))
     values = tuple(_scalar(p.strip(), where) for p in spec.split(","))
     return Axis(path, values)
-
-
-def validate_block(doc, raw, path=("sweep",)):
-    """Check a scenario's ``sweep:`` block; returns (axes, methods). ``doc`` reports errors with lines."""
-    path = list(path)
-    if not isinstance(raw, dict):
-        doc.error(path, f"expected a mapping with parameters (and methods), got {scenario_mod._kind(raw)}")
-    scenario_mod._keys(doc, path, raw, BLOCK_KEYS)
-    params = raw.get("parameters")
-    if not isinstance(params, dict) or not params:
-        doc.error(path + ["parameters"], "expected a mapping of dotted paths to ranges "
-                  "({start, stop, step}) or lists of values")
-    axes = []
-    for name, spec in params.items():
-        p = path + ["parameters", name]
-        if isinstance(spec, dict):
-            scenario_mod._keys(doc, p, spec, RANGE_KEYS)
-            for k in RANGE_KEYS:
-                if k not in spec:
-                    doc.error(p + [k], "missing (a range needs start, stop and step)")
-            nums = [scenario_mod._number(doc, p + [k], spec[k]) for k in RANGE_KEYS]
-            try:
-                values = frange(*nums)
-            except InputError as exc:
-                doc.error(p, exc.message)
-        elif isinstance(spec, list):
-            if not spec:
-                doc.error(p, "expected at least one value")
-            for i, v in enumerate(spec):
-                if isinstance(v, (dict, list)) or v is None:
-                    doc.error(p + [i], f"expected a single value, got {scenario_mod._kind(v)}")
-            values = tuple(spec)
-        else:
-            doc.error(p, f"expected a range {{start, stop, step}} or a list of values, got {scenario_mod._kind(spec)}")
-        axes.append(Axis(str(name), values))
-    methods = raw.get("methods")
-    if methods is None:
-        methods = ()
-    else:
-        if isinstance(methods, str):
-            methods = [methods]
-        if not isinstance(methods, list) or not methods:
-            doc.error(path + ["methods"], "expected a method or a list of methods")
-        for i, m in enumerate(methods):
-            scenario_mod._choice(doc, path + ["methods", i], m, METHODS)
-        if len(set(methods)) != len(methods):
-            doc.error(path + ["methods"], "a method is named twice")
-    return tuple(axes), tuple(methods)
 
 
 def parse_methods(values) -> tuple:
@@ -249,8 +164,8 @@ def make_plan(scenario, axes=(), methods=(), search=None, shard=(1, 1), check=Tr
     With ``check``, every point's scenario is validated now, so bad values fail before any work.
     """
     block_axes, block_methods = (), ()
-    if scenario.sweep is not None:
-        block_axes, block_methods = validate_block(scenario_mod._Doc(None, {}, scenario.path), scenario.sweep)
+    if scenario.sweep is not None:  # validated with the scenario
+        block_axes, block_methods = scenario.sweep.axes, scenario.sweep.methods
     merged = {a.path: a for a in block_axes}
     for a in axes:
         merged[a.path] = a

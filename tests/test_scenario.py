@@ -212,6 +212,26 @@ def test_overridden_value_errors_have_no_line_of_the_file():
     assert e.key == "friction" and e.line is None and e.file == "test.yaml"
 
 
+@pytest.mark.parametrize("path", ["contacts.floor.world_normal", "contacts.0.world_normal", "contacts.-1.world_normal"])
+def test_an_override_error_names_the_override_never_a_line(path):
+    """The bad value came from the command line: by name or by index, the error names the
+    override, not the line of the file where the replaced value was written."""
+    e = error_of(MINIMAL, [(path, [0, 0, 0])])
+    assert e.key == "contacts[0].world_normal" and "zero" in e.message
+    assert e.line is None and e.override == f"--set {path}=[0, 0, 0]"
+    assert str(e) == f"test.yaml: --set {path}=[0, 0, 0]: contacts[0].world_normal: must not be the zero vector"
+
+
+def test_an_override_of_a_mapping_covers_the_values_under_it():
+    e = error_of(MINIMAL, [("object", {"box": [2, 2, 1], "mass": 0})])
+    assert e.key == "object.mass" and e.line is None and e.override == "--set object={box: [2, 2, 1], mass: 0}"
+
+
+def test_errors_in_the_file_keep_their_line_beside_overrides():
+    e = error_of(MINIMAL.replace("  mass: 1", "  mass: heavy"), [("friction", 0.5), ("contacts.floor.friction", 0.4)])
+    assert e.key == "object.mass" and e.line == 4 and e.override is None
+
+
 def test_with_overrides_keeps_the_original():
     sc = parse(MINIMAL)
     sc2 = with_overrides(sc, [("friction", 0.9)])

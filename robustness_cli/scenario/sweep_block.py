@@ -1,0 +1,87 @@
+"""The ``sweep:`` section: the grid a scenario sweeps by default (docs/sweeps.md).
+
+    sweep:
+      parameters:                          # dotted path -> range or list of values
+        friction: {start: 0, stop: 2, step: 0.1}
+        object.pose.angle_deg: [0, 10, 20]
+      methods: [paper, no-static-friction] # optional; default the scenario's method
+"""
+
+from __future__ import annotations
+
+from decimal import Decimal, InvalidOperation
+
+from ..errors import InputError
+from . import fields
+from .data import Axis, SweepBlock
+from .settings import METHODS
+
+MAX_POINTS = 1_000_000
+BLOCK_KEYS = ("parameters", "methods")
+RANGE_KEYS = ("start", "stop", "step")
+
+
+def frange(start, stop, step, where="") -> tuple:
+    """start, start + step, ... up to stop inclusive, in decimal (so 0:1:0.1 gives 0.3, not 0.30000000000000004)."""
+    try:
+        a, b, s = (Decimal(repr(float(x))) for x in (start, stop, step))
+    except (InvalidOperation, ValueError, TypeError, OverflowError):
+        raise InputError(f"{where}start, stop and step must be numbers") from None
+    if not all(x.is_finite() for x in (a, b, s)):
+        raise InputError(f"{where}start, stop and step must be finite")
+    if s <= 0:
+        raise InputError(f"{where}step must be positive, got {float(s):g}")
+    if b < a:
+        raise InputError(f"{where}stop ({float(b):g}) is below start ({float(a):g})")
+    n = int((b - a) / s) + 1
+    if n > MAX_POINTS:
+        raise InputError(f"{where}{n} values is too many (at most {MAX_POINTS})")
+    return tuple(float(a + i * s) for i in range(n))
+
+
+def validate_block(doc, raw, path=("sweep",)) -> SweepBlock:
+    """Check a scenario's ``sweep:`` block; ``doc`` reports errors with lines."""
+    path = list(path)
+    if not isinstance(raw, dict):
+        doc.error(path, f"expected a mapping with parameters (and methods), got {fields.kind(raw)}")
+    fields.keys(doc, path, raw, BLOCK_KEYS)
+    params = raw.get("parameters")
+    if not isinstance(params, dict) or not params:
+        doc.error(path + ["parameters"], "expected a mapping of dotted paths to ranges "
+                  "({start, stop, step}) or lists of values")
+    axes = []
+    for name, spec in params.items():
+        p = path + ["parameters", name]
+        if isinstance(spec, dict):
+            fields.keys(doc, p, spec, RANGE_KEYS)
+            for k in RANGE_KEYS:
+                if k not in spec:
+                    doc.error(p + [k], "missing (a range needs start, stop and step)")
+            nums = [fields.number(doc, p + [k], spec[k]) for k in RANGE_KEYS]
+            try:
+                values = frange(*nums)
+            except InputError as exc:
+                doc.error(p, exc.message)
+        elif isinstance(spec, list):
+            if not spec:
+                doc.error(p, "expected at least one value")
+            for i, v in enumerate(spec):
+                if isinstance(v, (dict, list)) or v is None:
+                    doc.error(p + [i], f"expected a single value, got {fields.kind(v)}")
+            values = tuple(spec)
+        else:
+            doc.error(p, f"expected a range {{start, stop, step}} or a list of values, got {fields.kind(spec)}")
+        axes.append(Axis(str(name), values))
+    methods = raw.get("methods")
+    if methods is None:
+        methods = ()
+    else:
+        if isinstance(methods, str):
+            methods = [methods]
+        if not isinstance(methods, list) or not methods:
+            doc.error(path + ["methods"], "expected a method or a list of methods")
+        for i, m in enumerate(methods):
+            fields.choice(doc, path + ["methods", i], m, METHODS)
+        if len(set(methods)) != len(methods):
+            doc.error(path + ["methods"], "a method is named twice")
+    return SweepBlock(tuple(axes), tuple(methods))
