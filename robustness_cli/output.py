@@ -122,10 +122,8 @@ def dumps(doc) -> str:
 
 def value_text(v: float, capped: bool = False) -> str:
     """A value of LP (34) in a CSV cell: a number, inf, -inf, or >=x when the search stopped at x."""
-    if v == float("inf"):
-        return "inf"
-    if v == -float("inf"):
-        return "-inf"
+    if math.isinf(v):
+        return fmt(v)
     return (">=" if capped else "") + repr(float(v))
 
 

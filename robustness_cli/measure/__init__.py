@@ -16,6 +16,7 @@ import time
 
 from ..contact_model import ContactModel
 from ..patterns import FREE
+from .certificates import Certificate, Certificates
 from .exhaustive import exhaustive
 from .fast import fast
 from .force_lp import ColumnForceLP, ColumnLayout, ForceLP, ForceModel, ForceSolution, force_lp
@@ -26,7 +27,7 @@ from .search import DirectionValue, PatternSearch
 INF = float("inf")
 
 __all__ = ["evaluate", "Result", "PatternRow", "Cell", "PatternSearch", "DirectionValue", "force_lp", "ForceLP",
-           "ColumnForceLP", "ColumnLayout", "ForceModel", "ForceSolution", "INF", "FREE"]
+           "ColumnForceLP", "ColumnLayout", "ForceModel", "ForceSolution", "Certificate", "Certificates", "INF", "FREE"]
 
 
 def evaluate(model: ContactModel, method: str = "paper", search: str = "fast") -> Result:

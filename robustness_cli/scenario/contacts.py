@@ -125,15 +125,21 @@ def written_contacts(doc, data, rot, default_mu) -> list:
             for c in contact_item(doc, ["contacts", i], item, rot, default_mu, item_names)]
 
 
-def environment_contacts(doc, data, obj, default_mu) -> list:
-    """(contact, path) where the posed object touches the planes of ``environment`` (Section V)."""
-    items = data.get("environment")
+def _shape_items(doc, data, obj, section, what, without_shape) -> list:
+    """The items of a section that finds contacts from the object's shape (none when absent)."""
+    items = data.get(section)
     if items is None:
         return []
     if not isinstance(items, list) or not items:
-        doc.error(["environment"], "expected a non-empty list of planes")
+        doc.error([section], f"expected a non-empty list of {what}")
     if obj.body is None:
-        doc.error(["environment"], "needs the object's shape (object.box or object.polyhedron) to find contacts")
+        doc.error([section], "needs the object's shape (object.box or object.polyhedron)" + without_shape)
+    return items
+
+
+def environment_contacts(doc, data, obj, default_mu) -> list:
+    """(contact, path) where the posed object touches the planes of ``environment`` (Section V)."""
+    items = _shape_items(doc, data, obj, "environment", "planes", " to find contacts")
     pose = environment.Pose(obj.rotation, obj.translation)
     out = []
     for i, p in enumerate(items):
@@ -169,14 +175,8 @@ def environment_contacts(doc, data, obj, default_mu) -> list:
 
 def finger_contacts(doc, data, obj, default_mu) -> list:
     """(contact, path) of fingers at points of the surface; the normal is that of their face."""
-    items = data.get("fingers")
-    if items is None:
-        return []
-    if not isinstance(items, list) or not items:
-        doc.error(["fingers"], "expected a non-empty list of fingers")
-    if obj.body is None:
-        doc.error(["fingers"], "needs the object's shape (object.box or object.polyhedron); without one, "
-                  "write fingers as contacts with touches: finger")
+    items = _shape_items(doc, data, obj, "fingers", "fingers",
+                         "; without one, write fingers as contacts with touches: finger")
     out = []
     for i, f in enumerate(items):
         path = ["fingers", i]
