@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: venv demo test lint bench check figures figures-refined clean
+.PHONY: venv demo test test-fast lint bench check figures figures-refined clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -17,9 +17,14 @@ venv: $(STAMP)
 demo: venv
 	$(BIN)/robustness check scenarios/paper/*.yaml
 
-## test: the whole test suite
+## test: the whole test suite, on two processes (the expensive tests first, see tests/conftest.py)
+XDIST := -n 2 --dist loadgroup --no-loadscope-reorder
 test: venv
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q $(XDIST) --durations=15
+
+## test-fast: everything but the tests marked slow, for the edit loop
+test-fast: venv
+	$(BIN)/python -m pytest -q $(XDIST) -m "not slow"
 
 lint: venv
 	$(BIN)/ruff check robustness_cli tests benchmarks

@@ -1,22 +1,30 @@
-"""Shared helpers: paths of the paper scenarios, small scenario builders and a CLI runner."""
+"""Shared helpers: paths of the paper scenarios, results computed once per test session, small
+scenario builders, and the command line in this process or in a real one."""
 
 from __future__ import annotations
 
-import functools
+import hashlib
 import json
 import os
+import pickle
 import subprocess
 import sys
+import traceback
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
+from filelock import FileLock
 
 import robustness_cli
 from robustness_cli import contact_model
+from robustness_cli.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 PAPER = ROOT / "scenarios" / "paper"
+GEOMETRY = ROOT / "scenarios" / "geometry"
 ROBUSTNESS = Path(sys.executable).with_name("robustness")
 
 
@@ -36,14 +44,101 @@ def load_paper(name: str, overrides=()):
     return robustness_cli.load_scenario(paper_path(name), list(overrides))
 
 
+# --------------------------------------------------------------------------------------------
+# results computed once per test session, shared by the pytest-xdist workers
+
+_MEMORY: dict = {}
+_SHARED = {"folder": None}
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _shared_folder(tmp_path_factory):
+    """Under pytest-xdist, the folder (one per run) where the workers leave results for each other."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        folder = tmp_path_factory.getbasetemp().parent / "shared-results"
+        folder.mkdir(exist_ok=True)
+        _SHARED["folder"] = folder
+    yield
+
+
+def shared(key: str, compute):
+    """``compute()`` once per test session: remembered in this process and, under pytest-xdist,
+    across the workers (the first one to need it computes it under a file lock, the others read
+    it). The exhaustive searches of the paper's scenarios take minutes; no worker repeats them."""
+    if key in _MEMORY:
+        return _MEMORY[key]
+    folder = _SHARED["folder"]
+    if folder is None:
+        value = compute()
+    else:
+        path = folder / (hashlib.sha256(key.encode()).hexdigest()[:24] + ".pickle")
+        with FileLock(str(path) + ".lock"):
+            if path.exists():
+                value = pickle.loads(path.read_bytes())
+            else:
+                value = compute()
+                part = path.with_suffix(".part")
+                part.write_bytes(pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL))
+                os.replace(part, path)
+    _MEMORY[key] = value
+    return value
+
+
+#: The expensive tests by what they compute, most expensive first (about how many seconds on this
+#: 2-core machine): group -> the tests, by the start of their ids. Under pytest-xdist (``make
+#: test``: --dist loadgroup) the tests of one group run on one worker, one after the other, so the
+#: shared result is computed once and no worker waits for another; the groups start first.
+MODELS = "test_friction_models.py::test_fast_equals_exhaustive_for_each_model"
+LIMIT = "test_measure.py::test_reported_limit_is_a_solution_of_lp_34"
+HEAVY = {
+    "exhaustive, sliding_sectors 6": [f"{MODELS}[settings1]"],  # 250 s
+    "exhaustive, refined model": [f"{MODELS}[settings3]"],  # 110 s
+    "corner exhaustive": ["test_paper.py::test_corner_fast_equals_exhaustive",  # 100 s
+                          "test_search.py::test_corner_fast_needs_a_fiftieth_of_the_lps_or_less"],
+    "exhaustive, sliding_sectors 3": [f"{MODELS}[settings0]"],  # 50 s
+    "tumbling exhaustive at 20": [f"{LIMIT}[exhaustive-tumbling]",
+                                  "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[tumbling",
+                                  "test_search.py::test_direction_values_bound_the_exhaustive_ones",
+                                  "test_search.py::test_fast_search_solves_fewer_lps",
+                                  "test_paper.py::test_tumbling_fast_equals_exhaustive[20]"],  # 25 s
+    "tumbling exhaustive at 4": ["test_paper.py::test_tumbling_fast_equals_exhaustive[4]"],  # 25 s
+    "tumbling exhaustive at 34": ["test_paper.py::test_tumbling_fast_equals_exhaustive[34]"],  # 25 s
+    **{f"refined corner at {rot} deg": [f"test_friction_models.py::test_refined_corner_is_finite[{rot}]"]
+       for rot in (5, 10, 20, 45)},  # 18 s each
+    "push-stationary exhaustive": [f"{LIMIT}[exhaustive-push-stationary]",
+                                   "test_measure.py::test_counts_and_rows",
+                                   "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[push-stationary",
+                                   "test_paper.py::test_fast_equals_exhaustive_on_pushing[push-stationary]"],  # 15 s
+    "corner enumeration": ["test_kinematics.py::test_corner_counts_are_known",
+                           "test_kinematics.py::test_caches_give_the_same_patterns",
+                           "test_kinematics.py::test_infeasible_partial_patterns_prune_their_extensions",
+                           "test_kinematics.py::test_search_never_solves_an_extension",
+                           "test_kinematics.py::test_flats_find_the_maximal_patterns_of_the_search[corner-overrides0]"],
+    "refined corner, four bases": ["test_friction_models.py::test_refined_corner_is_nearly_independent"],
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    """The HEAVY tests first, each group together (and marked for xdist's loadgroup)."""
+    def group_of(item):
+        for rank, (name, tests) in enumerate(HEAVY.items()):
+            if any(item.nodeid.split("tests/")[-1].startswith(t) for t in tests):
+                return rank, name
+        return len(HEAVY), None
+
+    for item in items:
+        rank, name = group_of(item)
+        if name is not None:
+            assert item.get_closest_marker("slow"), f"{item.nodeid} is in HEAVY but not marked slow"
+            item.add_marker(pytest.mark.xdist_group(name))
+    items.sort(key=lambda item: group_of(item)[0])  # stable: the rest keep their order
+
+
 def paper_result(name: str, method: str | None = None, search: str | None = None, overrides=()):
-    """api.evaluate on a paper scenario, computed once per test session (the exhaustive runs are slow)."""
-    return _paper_result(name, method, search, tuple(overrides))
-
-
-@functools.cache
-def _paper_result(name, method, search, overrides):
-    return robustness_cli.evaluate(load_paper(name, overrides), method, search)
+    """api.evaluate on a paper scenario, computed once per test session (see :func:`shared`)."""
+    overrides = tuple(tuple(o) for o in overrides)
+    key = json.dumps(["paper_result", name, method, search, overrides])
+    return shared(key, lambda: robustness_cli.evaluate(load_paper(name, overrides), method, search))
 
 
 def model_of(scenario):
@@ -85,9 +180,36 @@ def evaluate(data_or_scenario, method=None, search=None):
 
 
 # --------------------------------------------------------------------------------------------
-# the command line, in a real process (HiGHS writes at C level, so only a subprocess shows it)
+# the command line
+
+@dataclass
+class Ran:
+    """What a command printed and its exit status (the fields of subprocess.CompletedProcess)."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def invoke(*args, cwd=None) -> Ran:
+    """The ``robustness`` command in this process (click's CliRunner). An exception that escapes
+    the command is written to stderr as a traceback, as a real process would."""
+    old = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        res = CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=True)
+    finally:
+        os.chdir(old)
+    stderr = res.stderr
+    if res.exception is not None and not isinstance(res.exception, SystemExit):
+        stderr += "Traceback (most recent call last):\n" + "".join(traceback.format_exception(res.exception))
+    return Ran(res.exit_code, res.stdout, stderr)
+
 
 def run_cli(*args, cwd=None, timeout=600) -> subprocess.CompletedProcess:
+    """The ``robustness`` command in a real process: for what only a process shows (HiGHS writes
+    at C level, so only a subprocess proves standard output clean; real exit statuses)."""
     exe = [str(ROBUSTNESS)] if ROBUSTNESS.exists() else [sys.executable, "-m", "robustness_cli"]
     env = dict(os.environ, PYTHONWARNINGS="ignore")
     return subprocess.run(exe + [str(a) for a in args], capture_output=True, text=True, cwd=cwd,

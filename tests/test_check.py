@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from conftest import PAPER, run_cli, strict_json
+from conftest import PAPER, invoke, run_cli, strict_json
 
 from robustness_cli import check
 from robustness_cli.scenario import Expectation
@@ -13,7 +13,7 @@ from robustness_cli.scenario import Expectation
 
 def test_paper_scenarios_pass(tmp_path):
     report = tmp_path / "check.json"
-    res = run_cli("check", *sorted(PAPER.glob("*.yaml")), "--json", report)
+    res = invoke("check", *sorted(PAPER.glob("*.yaml")), "--json", report)
     assert res.returncode == 0, res.stdout + res.stderr
     assert "FAIL" not in res.stdout
     doc = strict_json(report.read_text())
@@ -31,7 +31,7 @@ def test_a_changed_expectation_fails(tmp_path):
     changed = tmp_path / "push-stationary.yaml"
     changed.write_text(text.replace("robustness: 2.94", "robustness: 3.5"))
     report = tmp_path / "check.json"
-    res = run_cli("check", PAPER / "push-one-finger.yaml", changed, "--json", report)
+    res = run_cli("check", PAPER / "push-one-finger.yaml", changed, "--json", report)  # a real exit status 1
     assert res.returncode == 1
     fail = [line for line in res.stdout.splitlines() if "FAIL" in line]
     assert len(fail) == 1 and "3.5 ± 0.01" in fail[0] and "2.94" in fail[0]
@@ -44,7 +44,7 @@ def test_a_changed_status_fails(tmp_path):
     text = (PAPER / "corner.yaml").read_text()
     changed = tmp_path / "corner.yaml"
     changed.write_text(text.replace("    status: unbounded", "    status: ok"))
-    res = run_cli("check", changed, "--json", "-")
+    res = invoke("check", changed, "--json", "-")
     assert res.returncode == 1
     doc = strict_json(res.stdout)
     assert [c["result"] for c in doc["cases"]] == ["pass", "fail", "pass", "pass"]
@@ -58,7 +58,7 @@ def test_cases_with_overrides_and_bounds(tmp_path):
                  "  - {set: {friction: 0.5}, robustness: 4.9, tolerance: 0.01}\n"
                  "  - {at_least: 2.9, at_most: 3.0}\n"
                  "  - {at_most: 2.0}\n")
-    res = run_cli("check", f)
+    res = invoke("check", f)
     assert res.returncode == 1
     results = [line.split()[-1] for line in res.stdout.splitlines()[2:5]]
     assert results == ["pass", "pass", "FAIL"]
@@ -84,19 +84,19 @@ def test_judge():
 def test_bad_input_exits_2_with_one_line(tmp_path, edit, words):
     f = tmp_path / "bad.yaml"
     f.write_text((PAPER / "push-stationary.yaml").read_text().replace(*edit))
-    res = run_cli("check", PAPER / "push-one-finger.yaml", f)
+    res = invoke("check", PAPER / "push-one-finger.yaml", f)
     assert res.returncode == 2
     assert len(res.stderr.strip().splitlines()) == 1 and words in res.stderr and "bad.yaml:" in res.stderr
     assert res.stdout == ""  # nothing is checked when any file is bad
 
 
 def test_missing_file_exits_2(tmp_path):
-    res = run_cli("check", tmp_path / "nope.yaml")
+    res = invoke("check", tmp_path / "nope.yaml")
     assert res.returncode == 2 and "no such file" in res.stderr and "Traceback" not in res.stderr
 
 
 def test_a_file_without_expectations_is_skipped(tmp_path):
     f = tmp_path / "plain.yaml"
     f.write_text((PAPER / "push-stationary.yaml").read_text().split("expect:")[0])
-    res = run_cli("check", f)
+    res = invoke("check", f)
     assert res.returncode == 0 and "skip" in res.stdout and "1 skipped" in res.stdout

@@ -1,4 +1,9 @@
-"""The ``robustness`` command in a real process: outputs, exit statuses, one-line errors."""
+"""cli.py: the ``robustness`` command's outputs, exit statuses and one-line errors.
+
+In this process (click's CliRunner), except where only a real process shows it: standard output
+holding nothing but strict JSON (HiGHS writes at C level), real exit statuses, the module entry
+point.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +12,7 @@ import io
 import os
 
 import pytest
-from conftest import paper_path, run_cli, strict_json
+from conftest import invoke, paper_path, run_cli, strict_json
 
 BASE = """\
 name: cli-case
@@ -56,14 +61,14 @@ def assert_one_line_error(proc, *needles):
 
 
 def test_run_prints_a_summary(base_file):
-    proc = run_cli("run", base_file)
+    proc = invoke("run", base_file)
     assert proc.returncode == 0, proc.stderr
     assert "robustness" in proc.stdout and "status      ok" in proc.stdout
     assert proc.stderr == ""
 
 
 def test_json_to_stdout_is_only_strict_json(base_file):
-    proc = run_cli("run", base_file, "--json", "-")
+    proc = run_cli("run", base_file, "--json", "-")  # a real process: HiGHS writes at C level
     assert proc.returncode == 0, proc.stderr
     doc = strict_json(proc.stdout)  # the whole of stdout: no banner, no summary
     assert doc["status"] == "ok" and isinstance(doc["robustness"], float)
@@ -71,7 +76,7 @@ def test_json_to_stdout_is_only_strict_json(base_file):
 
 
 def test_unbounded_json(paper_dir):
-    proc = run_cli("run", paper_dir / "corner.yaml", "--method", "no-static-friction", "--json", "-", "-q")
+    proc = invoke("run", paper_dir / "corner.yaml", "--method", "no-static-friction", "--json", "-", "-q")
     assert proc.returncode == 0, proc.stderr
     doc = strict_json(proc.stdout)
     assert doc["robustness"] is None and doc["status"] == "unbounded" and doc["method"] == "no-static-friction"
@@ -79,7 +84,7 @@ def test_unbounded_json(paper_dir):
 
 def test_json_and_csv_files(base_file, tmp_path):
     out_json, out_csv = tmp_path / "r.json", tmp_path / "r.csv"
-    proc = run_cli("run", base_file, "--json", out_json, "--csv", out_csv, "--exhaustive", "-q")
+    proc = invoke("run", base_file, "--json", out_json, "--csv", out_csv, "--exhaustive", "-q")
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout == ""
     doc = strict_json(out_json.read_text())
@@ -92,18 +97,18 @@ def test_json_and_csv_files(base_file, tmp_path):
 
 
 def test_csv_to_stdout(base_file):
-    proc = run_cli("run", base_file, "--csv", "-")
+    proc = invoke("run", base_file, "--csv", "-")
     assert proc.returncode == 0, proc.stderr
     rows = list(csv.reader(io.StringIO(proc.stdout)))
     assert rows[0][:3] == ["pattern", "B", "S"] and len(rows) > 1
 
 
 def test_set_overrides_and_method(base_file):
-    a = strict_json(run_cli("run", base_file, "--json", "-", "-q").stdout)
-    b = strict_json(run_cli("run", base_file, "--set", "friction=0.3", "--json", "-", "-q").stdout)
+    a = strict_json(invoke("run", base_file, "--json", "-", "-q").stdout)
+    b = strict_json(invoke("run", base_file, "--set", "friction=0.3", "--json", "-", "-q").stdout)
     assert b["robustness"] < a["robustness"]
     assert b["scenario"]["overrides"] == {"friction": 0.3}
-    c = strict_json(run_cli("run", base_file, "--method", "no-static-friction", "--json", "-", "-q").stdout)
+    c = strict_json(invoke("run", base_file, "--method", "no-static-friction", "--json", "-", "-q").stdout)
     assert c["method"] == "no-static-friction" and c["robustness"] >= a["robustness"] - 1e-9
 
 
@@ -118,9 +123,9 @@ def test_module_entry_point(base_file):
 
 
 def test_help_and_version():
-    proc = run_cli("run", "--help")
+    proc = invoke("run", "--help")
     assert proc.returncode == 0 and "--set" in proc.stdout and "--json" in proc.stdout
-    proc = run_cli("--version")
+    proc = run_cli("--version")  # the installed package's version
     assert proc.returncode == 0 and proc.stdout.strip()
 
 
@@ -162,7 +167,7 @@ BAD = [
 def test_bad_input(tmp_path, label, old, new, needles):
     assert old in BASE
     f = write(tmp_path, BASE.replace(old, new, 1))
-    line = assert_one_line_error(run_cli("run", f), *needles)
+    line = assert_one_line_error(invoke("run", f), *needles)
     assert str(f) in line  # names the file
 
 
@@ -174,19 +179,19 @@ def test_bad_input(tmp_path, label, old, new, needles):
 ])
 def test_not_a_scenario(tmp_path, text, needles):
     f = write(tmp_path, text)
-    line = assert_one_line_error(run_cli("run", f), *needles)
+    line = assert_one_line_error(invoke("run", f), *needles)
     assert str(f) in line
 
 
 def test_binary_file(tmp_path):
     f = tmp_path / "bin.yaml"
     f.write_bytes(b"\x00\xff\xfe\x01")
-    assert_one_line_error(run_cli("run", f), str(f), "UTF-8")
+    assert_one_line_error(invoke("run", f), str(f), "UTF-8")
 
 
 def test_missing_file(tmp_path):
     f = tmp_path / "nope.yaml"
-    assert_one_line_error(run_cli("run", f), str(f), "no such file")
+    assert_one_line_error(invoke("run", f), str(f), "no such file")
 
 
 @pytest.mark.parametrize("setting, needles", [
@@ -201,18 +206,27 @@ def test_missing_file(tmp_path):
     ("object.mass.x=1", ["object.mass.x"]),
 ])
 def test_bad_set(base_file, setting, needles):
-    line = assert_one_line_error(run_cli("run", base_file, "--set", setting), *needles)
+    line = assert_one_line_error(invoke("run", base_file, "--set", setting), *needles)
     assert str(base_file) in line
 
 
 def test_bad_set_on_a_paper_scenario():
     f = paper_path("corner")
-    line = assert_one_line_error(run_cli("run", f, "--set", "friction=lots"), str(f), "friction")
+    line = assert_one_line_error(run_cli("run", f, "--set", "friction=lots"), str(f), "friction")  # a real process
     assert ":" in line
 
 
 def test_usage_errors_exit_2(base_file):
-    proc = run_cli("run", base_file, "--method", "best")
+    proc = run_cli("run", base_file, "--method", "best")  # real exit statuses
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     proc = run_cli("run")
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize("contact", ["finger-left", "1"])
+def test_a_bad_override_is_named_never_a_line_of_the_file(contact):
+    """The bad value came from --set: the message names the override, by name or by index."""
+    f = paper_path("push-two-fingers")
+    line = assert_one_line_error(invoke("run", f, "--set", f"contacts.{contact}.mode=forse"),
+                                 f"--set contacts.{contact}.mode=forse", "contacts[1].mode", "did you mean 'force'")
+    assert line.startswith(f"error: {f}: --set ") and f"{f}:20" not in line

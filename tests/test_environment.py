@@ -3,27 +3,14 @@
 The geometry scenarios must give exactly what the hand-written paper scenarios give.
 """
 
-import subprocess
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 import yaml
+from conftest import GEOMETRY, PAPER, invoke
 
 import robustness_cli
 from robustness_cli import bodies, environment, geometry, tolerances
 from robustness_cli.bodies import GeometryError
-
-ROOT = Path(__file__).resolve().parent.parent
-PAPER = ROOT / "scenarios" / "paper"
-GEOMETRY = ROOT / "scenarios" / "geometry"
-
-
-def cli(*args, cwd=None):
-    exe = Path(sys.executable).with_name("robustness")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "robustness_cli"]
-    return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, cwd=cwd, timeout=600)
 
 
 def contact_set(sc):
@@ -158,7 +145,7 @@ def test_cli_values_equal(tmp_path):
         for path in (GEOMETRY / f"{geo}.yaml", PAPER / f"{paper}.yaml"):
             out = tmp_path / f"{path.parent.name}-{geo}.json"
             args = ["run", path, "-q", "--json", out] + [x for s in sets for x in ("--set", s)]
-            r = cli(*args)
+            r = invoke(*args)
             assert r.returncode == 0, r.stderr
             vals.append(json.loads(out.read_text())["robustness"])
         assert vals[0] == pytest.approx(vals[1], abs=1e-9)
@@ -235,7 +222,7 @@ def test_bad_geometry_exits_2(tmp_path, label, changes, key, words):
         node[parts[-1]] = value
     f = tmp_path / "bad.yaml"
     f.write_text(yaml.safe_dump(data, sort_keys=False))
-    r = cli("run", f)
+    r = invoke("run", f)
     assert r.returncode == 2, (r.stdout, r.stderr)
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1, r.stderr

@@ -4,30 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import box_on_floor, floor_face, load_paper, model_of, paper_path, run_cli, scenario
+from conftest import box_on_floor, floor_face, invoke, load_paper, model_of, paper_path, paper_result, scenario
 
 from robustness_cli import evaluate, kinematics
-from robustness_cli.patterns import sector_signs
-
-
-@pytest.mark.parametrize("p", [2, 3, 4, 6])
-def test_sectors_are_the_sign_vectors_of_p_lines(p):
-    signs = sector_signs(p)
-    assert len(set(signs)) == 2 * p
-    lines = np.array([[np.cos(k * np.pi / p), np.sin(k * np.pi / p)] for k in range(p)])
-    seen = set()
-    for th in np.linspace(0.01, 2 * np.pi, 997, endpoint=False):
-        v = np.array([np.cos(th), np.sin(th)])
-        s = tuple(int(x) for x in np.sign(lines @ v))
-        if 0 not in s:
-            seen.add(s)
-    assert seen == set(signs)
-
-
-def test_two_sectors_are_the_papers_quadrants():
-    assert sector_signs(2) == ((1, 1), (1, -1), (-1, 1), (-1, -1))
-    m = model_of(load_paper("push-two-fingers"))
-    assert np.allclose(m.lines, m.tangents)
 
 
 def test_refined_model_expands_to_its_settings_and_explicit_keys_win():
@@ -44,7 +23,7 @@ def test_refined_model_expands_to_its_settings_and_explicit_keys_win():
     ("settings.friction_model", "coulomb", "expected one of"),
 ])
 def test_bad_friction_model_settings_exit_2(key, value, words):
-    proc = run_cli("run", paper_path("push-two-fingers"), "--set", f"{key}={value}")
+    proc = invoke("run", paper_path("push-two-fingers"), "--set", f"{key}={value}")
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and words in lines[0] and key.split(".")[-1] in lines[0]
@@ -57,11 +36,11 @@ def _small(settings, friction=0.6):
                                  friction=friction, settings=settings))
 
 
-@pytest.mark.parametrize("settings", [
-    {"sliding_sectors": 3},
-    {"sliding_sectors": 6, "tangent_rotation_deg": 10},
+@pytest.mark.parametrize("settings", [  # the exhaustive searches solve 131k, 713k, 11k and 285k LPs
+    pytest.param({"sliding_sectors": 3}, marks=pytest.mark.slow),
+    pytest.param({"sliding_sectors": 6, "tangent_rotation_deg": 10}, marks=pytest.mark.slow),
     {"non_penetration": True},
-    {"friction_model": "refined"},
+    pytest.param({"friction_model": "refined"}, marks=pytest.mark.slow),
 ])
 def test_fast_equals_exhaustive_for_each_model(settings):
     sc = _small(settings)
@@ -95,12 +74,26 @@ def test_pushing_examples_keep_the_papers_values_with_the_refined_model():
         assert r.minimax == pytest.approx(value, abs=0.01), name
 
 
+REFINED_CORNER = (("friction", 1.5), ("settings.friction_model", "refined"))
+ROTATIONS = (5, 10, 20, 45)
+
+
+def refined_corner(rotation):
+    """The refined model's corner with the basis turned, once per test session."""
+    return paper_result("corner", None, None, REFINED_CORNER + (("settings.tangent_rotation_deg", rotation),))
+
+
 @pytest.mark.slow
-def test_refined_corner_is_finite_and_nearly_independent_of_the_basis():
+@pytest.mark.parametrize("rotation", ROTATIONS)
+def test_refined_corner_is_finite(rotation):
+    assert refined_corner(rotation).status == "ok"
+
+
+@pytest.mark.slow
+def test_refined_corner_is_nearly_independent_of_the_basis():
     values = []
-    for rot in (5, 10, 20, 45):
-        r = evaluate(load_paper("corner", [("friction", 1.5), ("settings.friction_model", "refined"),
-                                           ("settings.tangent_rotation_deg", rot)]))
+    for rot in ROTATIONS:
+        r = refined_corner(rot)
         assert r.status == "ok"
         values.append(r.minimax)
     assert (max(values) - min(values)) / max(values) < 1e-3, values

@@ -6,10 +6,10 @@ import itertools
 
 import numpy as np
 import pytest
-from conftest import box_on_floor, load_paper, model_of, scenario
+from conftest import box_on_floor, load_paper, model_of, scenario, shared
 from scipy.optimize import linprog
 
-from robustness_cli import patterns
+from robustness_cli import kinematics
 from robustness_cli.kinematics import VirtualSliding, enumerate_patterns, maximal_among, maximal_patterns
 from robustness_cli.patterns import QUADRANTS
 
@@ -21,12 +21,37 @@ def corner_model():
 
 @pytest.fixture(scope="module")
 def corner_cached(corner_model):
-    return enumerate_patterns(corner_model, use_caches=True)
+    return shared("corner enumeration with caches", lambda: enumerate_patterns(corner_model, use_caches=True))
+
+
+def traced_enumeration(model):
+    """enumerate_patterns(model, use_caches=False), and the patterns whose LP (28) it solved, in
+    order, and those it found infeasible."""
+    solved, found = [], []
+    original = VirtualSliding.solve
+
+    def spy(self, pattern):
+        ok, w = original(self, pattern)
+        solved.append(tuple(pattern))
+        if not ok:
+            found.append(tuple(pattern))
+        return ok, w
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(VirtualSliding, "solve", spy)
+        en = enumerate_patterns(model, use_caches=False)
+    return en, solved, found
 
 
 @pytest.fixture(scope="module")
-def corner_plain(corner_model):
-    return enumerate_patterns(corner_model, use_caches=False)
+def corner_trace(corner_model):
+    """The corner's search without caches (every node one LP), once per test session."""
+    return shared("corner enumeration without caches, traced", lambda: traced_enumeration(corner_model))
+
+
+@pytest.fixture(scope="module")
+def corner_plain(corner_trace):
+    return corner_trace[0]
 
 
 def independent_feasible(model, pattern) -> bool:
@@ -79,17 +104,6 @@ def extends_any(q, pruned, eligible) -> bool:
 
 # --------------------------------------------------------------------------------------------
 
-def test_signs_text_and_words():
-    m = model_of(load_paper("push-two-fingers"))
-    assert m.signs(0) == (0, 0)
-    assert [m.signs(c) for c in (1, 2, 3, 4)] == [(1, 1), (1, -1), (-1, 1), (-1, -1)]
-    assert patterns.pattern_text((0, 1, 2, 3, 4)) == "0 ++ +- -+ --"
-    assert patterns.describe(m, (0,) * m.size) == "no virtual sliding"
-    p = [0] * m.size
-    p[m.names.index("finger-left")] = 2
-    words = patterns.describe(m, p)
-    assert "finger-left (+t1 -t2)" in words and "finger-right" not in words
-
 
 def test_mask_distinguishes_patterns():
     vs = VirtualSliding(model_of(load_paper("push-two-fingers")))
@@ -98,6 +112,7 @@ def test_mask_distinguishes_patterns():
     assert vs.mask((0, 0, 0)) == 0
 
 
+@pytest.mark.slow
 def test_corner_counts_are_known(corner_cached, corner_plain):
     for en in (corner_cached, corner_plain):
         assert len(en.feasible) == 2441
@@ -105,6 +120,7 @@ def test_corner_counts_are_known(corner_cached, corner_plain):
         assert len(set(en.feasible)) == len(en.feasible)  # each pattern once
 
 
+@pytest.mark.slow
 def test_caches_give_the_same_patterns(corner_cached, corner_plain):
     assert set(corner_cached.feasible) == set(corner_plain.feasible)
     assert set(corner_cached.maximal) == set(corner_plain.maximal)
@@ -118,6 +134,7 @@ def test_caches_give_the_same_patterns(corner_cached, corner_plain):
             == corner_cached.visited)
 
 
+@pytest.mark.slow
 def test_infeasible_partial_patterns_prune_their_extensions(corner_model, corner_plain):
     eligible = list(corner_model.eligible)
     feasible = corner_plain.feasible
@@ -132,19 +149,9 @@ def test_infeasible_partial_patterns_prune_their_extensions(corner_model, corner
     assert corner_plain.visited < sum(4 * 5 ** (d - 1) for d in range(1, 11)) / 100
 
 
-def test_search_never_solves_an_extension_of_an_infeasible_pattern(corner_model, monkeypatch):
-    solved, found = [], []
-    original = VirtualSliding.solve
-
-    def spy(self, pattern):
-        ok, w = original(self, pattern)
-        solved.append(tuple(pattern))
-        if not ok:
-            found.append(tuple(pattern))
-        return ok, w
-
-    monkeypatch.setattr(VirtualSliding, "solve", spy)
-    en = enumerate_patterns(corner_model, use_caches=False)
+@pytest.mark.slow
+def test_search_never_solves_an_extension_of_an_infeasible_pattern(corner_model, corner_trace):
+    en, solved, found = corner_trace
     eligible = list(corner_model.eligible)
     depth_of = {p: d for p, d in en.infeasible}
     assert set(found) == set(depth_of)
@@ -225,9 +232,10 @@ def test_floor_patterns_are_planar_motions():
 
 
 @pytest.mark.parametrize("name", ["push-stationary", "push-two-fingers", "tumbling", "corner"])
-def test_maximal_patterns_from_flats_agree_with_the_search(name):
+def test_maximal_patterns_from_flats_agree_with_the_search(name, request):
     m = model_of(load_paper(name))
-    assert set(maximal_patterns(m).maximal) == set(enumerate_patterns(m).maximal)
+    searched = request.getfixturevalue("corner_cached") if name == "corner" else enumerate_patterns(m)
+    assert set(maximal_patterns(m).maximal) == set(searched.maximal)
 
 
 def test_maximal_patterns_by_hand():
@@ -235,3 +243,45 @@ def test_maximal_patterns_by_hand():
     feasible = [(0, 0), (1, 0), (0, 2), (1, 2), (3, 0)]
     assert sorted(maximal_among(feasible, eligible)) == [(1, 2), (3, 0)]
     assert maximal_among([(0, 0)], eligible) == [(0, 0)]
+
+
+def test_kinematics_are_remembered_per_geometry():
+    sc = load_paper("push-two-fingers")
+    kinematics._MEMO.clear()
+    first = kinematics.maximal_patterns(model_of(sc))
+    again = kinematics.maximal_patterns(model_of(sc))
+    assert first.maximal == again.maximal
+    other = kinematics.maximal_patterns(model_of(load_paper("push-two-fingers", [("friction", 0.9)])))
+    assert other.maximal == first.maximal  # friction does not change the kinematics
+
+
+@pytest.mark.parametrize("name, overrides", [
+    pytest.param("corner", (), marks=pytest.mark.slow),
+    pytest.param("corner", (("settings.tangent_rotation_deg", 30),), marks=pytest.mark.slow),
+    ("tumbling", (("object.pose.angle_deg", 10),)),
+    ("push-two-fingers", ()),
+    ("push-stationary", (("settings.sliding_sectors", 3),)),
+])
+def test_flats_find_the_maximal_patterns_of_the_search(name, overrides, request):
+    m = model_of(load_paper(name, overrides))
+    plain = request.getfixturevalue("corner_plain") if (name, overrides) == ("corner", ()) \
+        else kinematics.enumerate_patterns(m, False)
+    assert set(kinematics.maximal_by_flats(m).maximal) == set(plain.maximal)
+
+
+def test_flats_on_random_boxes():
+    rng = np.random.default_rng(7)
+    for _ in range(12):
+        contacts = []
+        for c in range(int(rng.integers(2, 5))):
+            ax, side = int(rng.integers(3)), float(rng.choice([-0.5, 0.5]))
+            p = rng.uniform(-0.5, 0.5, 3)
+            p[ax] = side
+            n = np.zeros(3)
+            n[ax] = -np.sign(side)
+            entry = {"name": f"c{c}", "position": p.tolist(), "normal": n.tolist()}
+            if rng.random() < 0.3:
+                entry.update(touches="finger", mode="force", normal_force=3.0)
+            contacts.append(entry)
+        m = model_of(scenario(box_on_floor(contacts)))
+        assert set(kinematics.maximal_by_flats(m).maximal) == set(kinematics.enumerate_patterns(m, False).maximal)

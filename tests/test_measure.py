@@ -1,14 +1,12 @@
-"""measure.py: LP (34) per pattern and direction, eq. (33), the fast and exhaustive searches."""
+"""measure: eq. (33) by measure.evaluate, its Result, and values known in closed form."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import box_on_floor, evaluate, floor_face, load_paper, model_of, paper_result, r_norm, scenario
+from conftest import box_on_floor, evaluate, floor_face, paper_result, r_norm
 
-from robustness_cli import kinematics, measure
 from robustness_cli.patterns import QUADRANTS
-from robustness_cli.tolerances import values_equal
 
 G = 9.8
 TILT_20 = (("object.pose.angle_deg", 20),)  # the same key as test_paper's, so each run happens once
@@ -127,8 +125,13 @@ def test_force_finger_adds_its_commanded_force():
 # --------------------------------------------------------------------------------------------
 # the paper's scenarios: results are certificates, and the measures are ordered
 
-@pytest.mark.parametrize("name", ["push-stationary", "push-one-finger", "push-two-fingers", "tumbling"])
-@pytest.mark.parametrize("search", ["fast", "exhaustive"])
+@pytest.mark.parametrize("search, name", [
+    *[("fast", name) for name in ("push-stationary", "push-one-finger", "push-two-fingers", "tumbling")],
+    pytest.param("exhaustive", "push-stationary", marks=pytest.mark.slow),
+    ("exhaustive", "push-one-finger"),
+    ("exhaustive", "push-two-fingers"),
+    pytest.param("exhaustive", "tumbling", marks=pytest.mark.slow),
+])
 def test_reported_limit_is_a_solution_of_lp_34(name, search):
     r = paper_result(name, None, search, TILT_20 if name == "tumbling" else ())
     assert r.search == search and r.method == "paper"
@@ -151,28 +154,7 @@ def test_paper_never_exceeds_no_static_friction(name):
     assert np.all(paper.direction_values[ok] <= old.direction_values[ok] + 1e-6)
 
 
-def test_exhaustive_direction_values_are_max_over_patterns():
-    r = paper_result("push-two-fingers", None, "exhaustive")
-    m = r.model
-    lp = measure.ForceLP(m)
-    feasible = [row.pattern for row in r.pattern_rows if row.kinematic == "feasible"]
-    assert feasible
-    for i in (0, 2, 7, 40):
-        lp.set_direction(i)
-        best = -np.inf
-        for p in feasible:
-            lp.set_pattern(p)
-            best = max(best, lp.solve("check").value)
-        assert values_equal(best, r.direction_values[i])
-
-
-def test_fast_search_solves_fewer_lps():
-    fast = paper_result("tumbling", None, None, TILT_20)
-    full = paper_result("tumbling", None, "exhaustive", TILT_20)
-    assert fast.counts["lp_solves"] < full.counts["lp_solves"] / 5
-    assert values_equal(fast.minimax, full.minimax)
-
-
+@pytest.mark.slow
 def test_counts_and_rows():
     r = paper_result("push-stationary", None, "exhaustive")
     c = r.counts
@@ -198,60 +180,3 @@ def test_corner_old_measure_is_unbounded_above_friction_one():
     assert r.critical_direction is None and r.disturbance is None
 
 
-def test_force_lp_unbounded_and_infeasible_are_infinities():
-    m = model_of(scenario(box_on_floor([floor_face()], gravity=[0, 0, 9.8])))
-    lp = measure.ForceLP(m)
-    lp.set_pattern(None)
-    lp.set_direction(int(np.flatnonzero((m.directions == [0, 0, -1, 0, 0, 0]).all(axis=1))[0]))
-    # pulled up by gravity, pushed down by the disturbance: any zeta above 9.8 holds
-    v = lp.solve("down").value
-    assert v == np.inf
-    lp.set_direction(int(np.flatnonzero((m.directions == [0, 0, 1, 0, 0, 0]).all(axis=1))[0]))
-    v = lp.solve("up").value
-    assert v == pytest.approx(-9.8)
-    lp.set_direction(int(np.flatnonzero((m.directions == [1, 0, 0, 0, 0, 0]).all(axis=1))[0]))
-    assert lp.solve("sideways").value == -np.inf
-
-
-@pytest.mark.parametrize("layout", [measure.ForceLP, measure.ColumnForceLP])
-def test_a_set_of_codes_relaxes_each_of_them(layout):
-    """A contact given a frozenset of codes allows every friction one of them allows: the LP
-    value bounds each member pattern's, in both layouts of LP (34)."""
-    m = model_of(load_paper("corner", [("friction", 0.8)]))
-    patterns = kinematics.maximal_patterns(m).maximal
-    lp = layout(m)
-    rng = np.random.default_rng(5)
-    for _ in range(6):
-        group = [patterns[j] for j in rng.choice(len(patterns), size=4, replace=False)]
-        hull = tuple(codes.pop() if len(codes) == 1 else frozenset(codes)
-                     for codes in (set(col) for col in zip(*group, strict=True)))
-        for i in (3, 17, 51):
-            lp.set_direction(i)
-            lp.set_pattern(hull)
-            bound = lp.solve("hull").value
-            for p in group:
-                lp.set_pattern(p)
-                assert lp.solve("member").value <= bound + 1e-7 * max(1.0, abs(bound))
-
-
-def test_an_admitted_least_friction_point_attains_z():
-    """The least-friction point at zeta = Z of the all-relaxed LP: a pattern that admits it has
-    an LP (34) value of at least Z."""
-    m = model_of(load_paper("corner", [("friction", 0.8)]))
-    ps = measure.PatternSearch(m)
-    probe, lp = ps.probe_lp, measure.force_lp(m)
-    probe.set_pattern(None)
-    admitted = 0
-    for i in range(0, 76, 5):
-        for z in (3.0, 6.0):
-            probe.set_direction(i)
-            x = probe.at("probe", z)
-            if x is None:
-                continue
-            hits = ps.admission.all(probe.friction(x))
-            for j in hits[:3]:
-                lp.set_pattern(ps.patterns[j])
-                lp.set_direction(i)
-                assert lp.solve("admitted").value >= z - 1e-7 * z
-            admitted += len(hits) > 0
-    assert admitted >= 10

@@ -9,7 +9,7 @@ import os
 
 import numpy as np
 import pytest
-from conftest import load_paper, paper_path, paper_result, run_cli, strict_json
+from conftest import invoke, load_paper, paper_path, paper_result, strict_json
 
 from robustness_cli import output
 
@@ -52,7 +52,7 @@ def test_json_document(name, method):
 def test_no_equilibrium_json_has_null_robustness(tmp_path):
     f = tmp_path / "up.yaml"
     f.write_text(paper_path("push-stationary").read_text().replace("gravity: [0, 0, -9.8]", "gravity: [0, 0, 9.8]"))
-    proc = run_cli("run", f, "--json", "-", "-q")
+    proc = invoke("run", f, "--json", "-", "-q")
     assert proc.returncode == 0, proc.stderr
     doc = strict_json(proc.stdout)
     assert doc["status"] == "no-equilibrium" and doc["robustness"] is None

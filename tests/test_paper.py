@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import load_paper, paper_path, paper_result, run_cli, strict_json
+from conftest import invoke, load_paper, paper_path, paper_result, strict_json
 
 from robustness_cli.tolerances import values_equal
 
@@ -22,7 +22,7 @@ def test_every_paper_scenario_is_there(paper_dir):
 
 @pytest.mark.parametrize("name, value", PUSH.items())
 def test_pushing_values_through_the_cli(name, value):
-    proc = run_cli("run", paper_path(name), "--json", "-", "-q")
+    proc = invoke("run", paper_path(name), "--json", "-", "-q")
     assert proc.returncode == 0, proc.stderr
     doc = strict_json(proc.stdout)
     assert doc["status"] == "ok" and doc["method"] == "paper"
@@ -57,7 +57,8 @@ def test_two_fingers_beat_one():
     assert paper_result("push-two-fingers").robustness > paper_result("push-one-finger").robustness + 0.5
 
 
-@pytest.mark.parametrize("name", list(PUSH))
+@pytest.mark.parametrize("name", [pytest.param("push-stationary", marks=pytest.mark.slow), "push-one-finger",
+                                  "push-two-fingers"])
 def test_fast_equals_exhaustive_on_pushing(name):
     fast, full = paper_result(name), paper_result(name, None, "exhaustive")
     assert fast.search == "fast" and full.search == "exhaustive"
@@ -76,13 +77,13 @@ def test_corner_old_measure_diverges_new_one_stays_finite():
 
 
 def test_corner_through_the_cli():
-    proc = run_cli("run", paper_path("corner"), "--set", "friction=1.5", "--method", "no-static-friction",
+    proc = invoke("run", paper_path("corner"), "--set", "friction=1.5", "--method", "no-static-friction",
                    "--json", "-", "-q")
     assert proc.returncode == 0, proc.stderr
     doc = strict_json(proc.stdout)
     assert doc["robustness"] is None and doc["status"] == "unbounded"
     assert doc["scenario"]["overrides"] == {"friction": 1.5}
-    proc = run_cli("run", paper_path("corner"), "--set", "friction=1.5", "--json", "-", "-q")
+    proc = invoke("run", paper_path("corner"), "--set", "friction=1.5", "--json", "-", "-q")
     assert proc.returncode == 0, proc.stderr
     doc = strict_json(proc.stdout)
     assert doc["status"] == "ok" and isinstance(doc["robustness"], float) and doc["robustness"] > 0
@@ -131,13 +132,14 @@ def test_tumbling_default_tilt_is_20_degrees():
 
 
 def test_tumbling_tilt_through_the_cli():
-    proc = run_cli("run", paper_path("tumbling"), "--set", "object.pose.angle_deg=20", "--json", "-", "-q")
+    proc = invoke("run", paper_path("tumbling"), "--set", "object.pose.angle_deg=20", "--json", "-", "-q")
     assert proc.returncode == 0, proc.stderr
     doc = strict_json(proc.stdout)
     assert values_equal(doc["robustness"], paper_result("tumbling", None, None,
                                                         (("object.pose.angle_deg", 20),)).robustness)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("angle", [4, 20, 34])
 def test_tumbling_fast_equals_exhaustive(angle):
     ov = (("object.pose.angle_deg", angle),)

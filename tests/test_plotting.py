@@ -6,7 +6,7 @@ import sys
 
 import pytest
 from click.testing import CliRunner
-from conftest import load_paper, run_cli
+from conftest import invoke, load_paper
 
 from robustness_cli import InputError, plotting, sweep
 from robustness_cli.cli import main
@@ -64,7 +64,7 @@ def test_without_matplotlib_the_command_says_how_to_install_it(tmp_path, monkeyp
 def test_plot_of_a_file_that_is_not_a_sweep_exits_2(tmp_path):
     p = tmp_path / "x.csv"
     p.write_text("a,b\n1,2\n")
-    res = run_cli("plot", p, "-o", tmp_path / "x.png")
+    res = invoke("plot", p, "-o", tmp_path / "x.png")
     assert res.returncode == 2 and "not a sweep CSV" in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
 
@@ -116,9 +116,9 @@ def test_plot_of_two_models_on_one_figure(tmp_path):
     a = fake_sweep(tmp_path / "paper.csv")
     b = fake_sweep(tmp_path / "refined.csv")
     out = tmp_path / "models.png"
-    res = run_cli("plot", a, b, "-o", out, "--label", "paper", "--label", "refined")
+    res = invoke("plot", a, b, "-o", out, "--label", "paper", "--label", "refined")
     assert res.returncode == 0, res.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "4 lines against friction" in res.stderr
-    bad = run_cli("plot", a, b, "-o", out, "--label", "paper")
+    bad = invoke("plot", a, b, "-o", out, "--label", "paper")
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1 and "--label" in bad.stderr

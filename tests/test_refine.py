@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import load_paper, paper_path, paper_result, run_cli, strict_json
+from conftest import invoke, load_paper, paper_path, paper_result, strict_json
 
 import robustness_cli
 from robustness_cli import InputError, measure, refine, with_overrides
@@ -69,7 +69,7 @@ def test_bad_options():
 
 
 def test_cli_json_is_strict_and_keeps_the_direction_set_value():
-    res = run_cli("run", paper_path("push-two-fingers"), "--refine", "--refine-budget", "50", "--json", "-")
+    res = invoke("run", paper_path("push-two-fingers"), "--refine", "--refine-budget", "50", "--json", "-")
     assert res.returncode == 0, res.stderr
     doc = strict_json(res.stdout)
     r = doc["refined"]
@@ -88,7 +88,7 @@ def test_unbounded_refined_value_is_a_string():
 
 
 def test_cli_bad_budget_exits_2_in_one_line():
-    res = run_cli("run", paper_path("push-two-fingers"), "--refine", "--refine-budget", "-3")
+    res = invoke("run", paper_path("push-two-fingers"), "--refine", "--refine-budget", "-3")
     assert res.returncode == 2
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "--refine-budget" in lines[0] and lines[0].startswith("error: ")

@@ -1,27 +1,15 @@
 """robustness show: the 3-D picture of a scenario (scene_plot.py)."""
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
+from conftest import GEOMETRY, PAPER, invoke
 
 import robustness_cli
 from robustness_cli import scene_plot
 from robustness_cli.errors import InputError
 
 pytest.importorskip("matplotlib")
-
-ROOT = Path(__file__).resolve().parent.parent
-GEOMETRY = ROOT / "scenarios" / "geometry"
-PAPER = ROOT / "scenarios" / "paper"
-
-
-def cli(*args):
-    exe = Path(sys.executable).with_name("robustness")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "robustness_cli"]
-    return subprocess.run(cmd + [str(a) for a in args], capture_output=True, text=True, timeout=600)
 
 
 def is_png(path):
@@ -53,7 +41,7 @@ def test_render_with_result(tmp_path):
 
 def test_show_command(tmp_path):
     out = tmp_path / "t.png"
-    r = cli("show", GEOMETRY / "tumbling.yaml", "-o", out, "--set", "object.pose.angle_deg=10")
+    r = invoke("show", GEOMETRY / "tumbling.yaml", "-o", out, "--set", "object.pose.angle_deg=10")
     assert r.returncode == 0, r.stderr
     assert is_png(out)
 
@@ -61,12 +49,12 @@ def test_show_command(tmp_path):
 def test_show_bad_inputs(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")
-    r = cli("show", GEOMETRY / "corner.yaml", "-o", tmp_path / "c.png", "--result", bad)
+    r = invoke("show", GEOMETRY / "corner.yaml", "-o", tmp_path / "c.png", "--result", bad)
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "not JSON" in r.stderr
     (tmp_path / "a-file").write_text("")
-    r = cli("show", GEOMETRY / "corner.yaml", "-o", tmp_path / "a-file" / "c.png")
+    r = invoke("show", GEOMETRY / "corner.yaml", "-o", tmp_path / "a-file" / "c.png")
     assert r.returncode == 2 and "cannot write" in r.stderr and "Traceback" not in r.stderr
-    r = cli("show", GEOMETRY / "corner.yaml", "-o", tmp_path / "c.png", "--set", "environment.wall.point=[2,0,0]")
+    r = invoke("show", GEOMETRY / "corner.yaml", "-o", tmp_path / "c.png", "--set", "environment.wall.point=[2,0,0]")
     assert r.returncode == 2 and "environment[1]: the object does not touch this plane" in r.stderr
 
 

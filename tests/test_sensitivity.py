@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from conftest import load_paper, paper_path, run_cli, strict_json
+from conftest import invoke, load_paper, paper_path, strict_json
 
 import robustness_cli
 from robustness_cli import InputError, sensitivity
@@ -71,7 +71,7 @@ def test_corner_at_friction_1_5_is_unbounded_with_a_turned_basis():
 
 
 def test_cli_table_and_strict_json():
-    res = run_cli("run", paper_path("push-two-fingers"), "--basis-sensitivity", "0,20", "--json", "-")
+    res = invoke("run", paper_path("push-two-fingers"), "--basis-sensitivity", "0,20", "--json", "-")
     assert res.returncode == 0, res.stderr
     doc = strict_json(res.stdout)
     table = doc["basis_sensitivity"]
@@ -82,7 +82,7 @@ def test_cli_table_and_strict_json():
 
 @pytest.mark.parametrize("angles", ["0,abc", ""])
 def test_cli_bad_angles_exit_2_in_one_line(angles):
-    res = run_cli("run", paper_path("push-two-fingers"), "--basis-sensitivity", angles)
+    res = invoke("run", paper_path("push-two-fingers"), "--basis-sensitivity", angles)
     assert res.returncode == 2
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and "--basis-sensitivity" in lines[0]

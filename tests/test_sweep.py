@@ -6,7 +6,7 @@ import csv
 
 import pytest
 from click.testing import CliRunner
-from conftest import PAPER, load_paper, run_cli, strict_json
+from conftest import PAPER, invoke, load_paper, strict_json
 
 from robustness_cli import InputError, sweep
 from robustness_cli.cli import main
@@ -251,7 +251,7 @@ def test_cli_sweep_to_standard_output(tmp_path):
     (["--resume"], "--resume"),
 ])
 def test_cli_bad_input_exits_2_with_one_line(args, words):
-    res = run_cli("sweep", CORNER, *args)
+    res = invoke("sweep", CORNER, *args)
     assert res.returncode == 2, res.stderr
     assert len(res.stderr.strip().splitlines()) == 1 and words in res.stderr
     assert "Traceback" not in res.stderr
@@ -260,7 +260,7 @@ def test_cli_bad_input_exits_2_with_one_line(args, words):
 def test_cli_merge_of_a_file_that_is_not_a_sweep(tmp_path):
     p = tmp_path / "x.csv"
     p.write_text("a,b\n1,2\n")
-    res = run_cli("merge", p)
+    res = invoke("merge", p)
     assert res.returncode == 2 and "not a sweep CSV" in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
 
@@ -268,7 +268,7 @@ def test_cli_merge_of_a_file_that_is_not_a_sweep(tmp_path):
 def test_cli_resume_refusal_is_one_line(tmp_path):
     out = tmp_path / "s.csv"
     sweep.run(corner_plan("0.9"), out)
-    res = run_cli("sweep", CORNER, "--set", "friction=0.8", "--method", "no-static-friction", "-o", out,
+    res = invoke("sweep", CORNER, "--set", "friction=0.8", "--method", "no-static-friction", "-o", out,
                   "--resume")
     assert res.returncode == 2 and "cannot resume" in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
