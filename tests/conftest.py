@@ -179,6 +179,31 @@ def evaluate(data_or_scenario, method=None, search=None):
     return robustness_cli.evaluate(sc, method, search)
 
 
+MINIMAL = """\
+name: minimal
+object:
+  box: [2, 2, 1]
+  mass: 1
+friction: 0.3
+contacts:
+  - name: floor
+    face: [[1, 1, -0.5], [-1, 1, -0.5], [-1, -1, -0.5], [1, -1, -0.5]]
+    world_normal: [0, 0, 1]
+"""
+
+
+def parse_text(text, overrides=()):
+    """A scenario from YAML text, as the file test.yaml."""
+    return robustness_cli.scenario.parse(text, "test.yaml", overrides)
+
+
+def error_of(text, overrides=()) -> robustness_cli.InputError:
+    """The InputError that reading ``text`` (with ``overrides``) raises."""
+    with pytest.raises(robustness_cli.InputError) as info:
+        parse_text(text, overrides)
+    return info.value
+
+
 # --------------------------------------------------------------------------------------------
 # the command line
 
