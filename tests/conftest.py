@@ -90,12 +90,17 @@ def shared(key: str, compute):
 #: shared result is computed once and no worker waits for another; the groups start first.
 MODELS = "test_friction_models.py::test_fast_equals_exhaustive_for_each_model"
 LIMIT = "test_measure.py::test_reported_limit_is_a_solution_of_lp_34"
+FLATS = "test_kinematics.py::test_flats_find_the_maximal_patterns_of_the_search"
+NEVER_EXCEED = "test_friction_models.py::test_refined_models_never_exceed_the_earlier_measure"
 HEAVY = {
     "exhaustive, sliding_sectors 6": [f"{MODELS}[settings1]"],  # 250 s
     "exhaustive, refined model": [f"{MODELS}[settings3]"],  # 110 s
     "corner exhaustive": ["test_paper.py::test_corner_fast_equals_exhaustive",  # 100 s
                           "test_search.py::test_corner_fast_needs_a_fiftieth_of_the_lps_or_less"],
     "exhaustive, sliding_sectors 3": [f"{MODELS}[settings0]"],  # 50 s
+    "corner turned, enumeration": [f"{FLATS}[corner-overrides1]"],
+    "tumbling, independent check": ["test_kinematics.py::test_feasible_set_matches_an_independent_check[tumbling]"],
+    "refined models, three frictions": [f"{NEVER_EXCEED}[settings0]", f"{NEVER_EXCEED}[settings2]"],
     "tumbling exhaustive at 20": [f"{LIMIT}[exhaustive-tumbling]",
                                   "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[tumbling",
                                   "test_search.py::test_direction_values_bound_the_exhaustive_ones",
@@ -113,7 +118,12 @@ HEAVY = {
                            "test_kinematics.py::test_caches_give_the_same_patterns",
                            "test_kinematics.py::test_infeasible_partial_patterns_prune_their_extensions",
                            "test_kinematics.py::test_search_never_solves_an_extension",
-                           "test_kinematics.py::test_flats_find_the_maximal_patterns_of_the_search[corner-overrides0]"],
+                           f"{FLATS}[corner-overrides0]"],
+    "small scenarios, fast and exhaustive": ["test_search.py::test_fast_equals_exhaustive_on_small_scenarios",
+                                             f"{MODELS}[settings2]"],
+    "the command line's exhaustive search": ["test_cli.py::test_json_and_csv_files"],
+    "pushing, refined model": ["test_friction_models.py::test_pushing_examples_keep_the_papers_values_with_the_refined",
+                               "test_friction_models.py::test_non_penetration_only_removes_patterns"],
     "refined corner, four bases": ["test_friction_models.py::test_refined_corner_is_nearly_independent"],
 }
 

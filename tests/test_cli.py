@@ -82,6 +82,7 @@ def test_unbounded_json(paper_dir):
     assert doc["robustness"] is None and doc["status"] == "unbounded" and doc["method"] == "no-static-friction"
 
 
+@pytest.mark.slow  # the exhaustive search
 def test_json_and_csv_files(base_file, tmp_path):
     out_json, out_csv = tmp_path / "r.json", tmp_path / "r.csv"
     proc = invoke("run", base_file, "--json", out_json, "--csv", out_csv, "--exhaustive", "-q")

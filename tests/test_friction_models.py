@@ -39,7 +39,7 @@ def _small(settings, friction=0.6):
 @pytest.mark.parametrize("settings", [  # the exhaustive searches solve 131k, 713k, 11k and 285k LPs
     pytest.param({"sliding_sectors": 3}, marks=pytest.mark.slow),
     pytest.param({"sliding_sectors": 6, "tangent_rotation_deg": 10}, marks=pytest.mark.slow),
-    {"non_penetration": True},
+    pytest.param({"non_penetration": True}, marks=pytest.mark.slow),
     pytest.param({"friction_model": "refined"}, marks=pytest.mark.slow),
 ])
 def test_fast_equals_exhaustive_for_each_model(settings):
@@ -49,8 +49,10 @@ def test_fast_equals_exhaustive_for_each_model(settings):
     assert fast.minimax == pytest.approx(ex.minimax, rel=1e-7, abs=1e-7)
 
 
-@pytest.mark.parametrize("settings", [{"sliding_sectors": 6, "tangent_rotation_deg": 10}, {"non_penetration": True},
-                                      {"friction_model": "refined"}])
+@pytest.mark.parametrize("settings", [pytest.param({"sliding_sectors": 6, "tangent_rotation_deg": 10},
+                                                   marks=pytest.mark.slow),
+                                      {"non_penetration": True},
+                                      pytest.param({"friction_model": "refined"}, marks=pytest.mark.slow)])
 def test_refined_models_never_exceed_the_earlier_measure(settings):
     for friction in (0.3, 0.9, 1.6):
         sc = _small(settings, friction)
@@ -58,6 +60,7 @@ def test_refined_models_never_exceed_the_earlier_measure(settings):
         assert new.minimax <= old.minimax + 1e-7 * (1 + abs(old.minimax) if np.isfinite(old.minimax) else 1)
 
 
+@pytest.mark.slow
 def test_non_penetration_only_removes_patterns():
     """Eq. (28) with n . u >= 0 for contacts not in virtual sliding admits a subset of the patterns."""
     free = model_of(_small({}))
@@ -67,6 +70,7 @@ def test_non_penetration_only_removes_patterns():
     assert b < a
 
 
+@pytest.mark.slow
 def test_pushing_examples_keep_the_papers_values_with_the_refined_model():
     for name, value in (("push-stationary", 2.94), ("push-one-finger", 0.0), ("push-two-fingers", 0.88)):
         r = evaluate(load_paper(name, [("settings.friction_model", "refined")]))

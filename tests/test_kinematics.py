@@ -187,7 +187,7 @@ def test_corner_translations_and_strict_signs(corner_cached, corner_model):
     assert max(sum(1 for c in p if c) for p in feasible) < corner_model.size
 
 
-@pytest.mark.parametrize("name", ["push-two-fingers", "tumbling"])
+@pytest.mark.parametrize("name", ["push-two-fingers", pytest.param("tumbling", marks=pytest.mark.slow)])
 def test_feasible_set_matches_an_independent_check(name):
     m = model_of(load_paper(name))
     brute = {p for p in all_patterns(m) if independent_feasible(m, p)}

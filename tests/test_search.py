@@ -68,6 +68,7 @@ def test_pattern_search_along_matches_the_direction_set():
         assert by_index == pytest.approx(by_vector, rel=1e-9, abs=1e-9)
 
 
+@pytest.mark.slow
 def test_fast_equals_exhaustive_on_small_scenarios():
     for friction in (0.2, 0.7, 1.3):
         sc = scenario(box_on_floor([floor_face(), {"name": "wall", "position": [0.5, 0.1, 0.0],
