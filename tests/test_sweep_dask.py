@@ -57,11 +57,12 @@ def reference(tmp_path_factory):
 
 def _count_kinematics():
     """On a worker: clear the kinematics cache and count lookups and enumerations from now on."""
-    from robustness_cli import kinematics, measure
+    from robustness_cli import kinematics
+    from robustness_cli.measure import search
 
     kinematics._MEMO.clear()
     counts = {"lookups": 0, "enumerations": 0}
-    lookup = getattr(measure.maximal_patterns, "__wrapped__", measure.maximal_patterns)
+    lookup = getattr(search.maximal_patterns, "__wrapped__", search.maximal_patterns)
     enumerate_ = getattr(kinematics.maximal_by_flats, "__wrapped__", kinematics.maximal_by_flats)
 
     def counted_lookup(model):
@@ -73,7 +74,7 @@ def _count_kinematics():
         return enumerate_(model)
 
     counted_lookup.__wrapped__, counted_enumeration.__wrapped__ = lookup, enumerate_
-    measure.maximal_patterns, kinematics.maximal_by_flats = counted_lookup, counted_enumeration
+    search.maximal_patterns, kinematics.maximal_by_flats = counted_lookup, counted_enumeration
     kinematics._test_counts = counts
 
 
