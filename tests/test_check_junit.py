@@ -7,11 +7,9 @@ import os
 import xml.etree.ElementTree as ET
 
 import pytest
-from click.testing import CliRunner
-from conftest import PAPER, run_cli
+from conftest import PAPER, invoke
 
 from robustness_cli import check, load_scenario
-from robustness_cli.cli import main
 from robustness_cli.lp import SolverError
 
 PAPER_FILES = sorted(PAPER.glob("*.yaml"))
@@ -38,13 +36,13 @@ def suites(root):
 @pytest.fixture(scope="module")
 def paper_report(tmp_path_factory):
     report = tmp_path_factory.mktemp("junit") / "report.xml"
-    res = CliRunner().invoke(main, ["check", *map(str, PAPER_FILES), "--junit", str(report)])
+    res = invoke("check", *PAPER_FILES, "--junit", report)
     return res, report
 
 
 def test_one_testcase_per_expect_case_of_the_paper_scenarios(paper_report):
     res, report = paper_report
-    assert res.exit_code == 0, res.output
+    assert res.returncode == 0, res.stdout + res.stderr
     root = ET.parse(report).getroot()
     assert root.tag == "testsuites"
     expected_cases = sum(len(load_scenario(p).expect) for p in PAPER_FILES)
@@ -73,7 +71,7 @@ def test_a_changed_expectation_turns_into_a_failure(tmp_path):
     changed = tmp_path / "push-stationary.yaml"
     changed.write_text(text.replace("robustness: 2.94", "robustness: 3.5"))
     report = tmp_path / "report.xml"
-    res = run_cli("check", PAPER / "push-one-finger.yaml", changed, "--junit", report)
+    res = invoke("check", PAPER / "push-one-finger.yaml", changed, "--junit", report)
     assert res.returncode == 1
     root = ET.parse(report).getroot()
     assert (root.get("tests"), root.get("failures"), root.get("errors")) == ("2", "1", "0")
@@ -99,9 +97,8 @@ def test_a_scenario_that_cannot_be_evaluated_is_an_error(tmp_path, monkeypatch):
 
     monkeypatch.setattr(check.api, "evaluate", failing)
     report = tmp_path / "report.xml"
-    res = CliRunner().invoke(main, ["check", str(PAPER / "push-one-finger.yaml"), str(PAPER / "push-stationary.yaml"),
-                                    "--junit", str(report)])
-    assert res.exit_code == 1
+    res = invoke("check", PAPER / "push-one-finger.yaml", PAPER / "push-stationary.yaml", "--junit", report)
+    assert res.returncode == 1
     root = ET.parse(report).getroot()
     assert (root.get("tests"), root.get("failures"), root.get("errors")) == ("2", "0", "1")
     ok_suite, bad_suite = suites(root)
@@ -116,8 +113,8 @@ def test_a_scenario_that_cannot_be_evaluated_is_an_error(tmp_path, monkeypatch):
 def test_a_file_without_expectations_is_a_skipped_case(tmp_path):
     plain = tmp_path / "plain.yaml"
     plain.write_text((PAPER / "push-stationary.yaml").read_text().split("expect:")[0])
-    res = CliRunner().invoke(main, ["check", str(plain), "--junit", "-"])
-    assert res.exit_code == 0
+    res = invoke("check", plain, "--junit", "-")
+    assert res.returncode == 0
     root = ET.fromstring(res.stdout)  # the report on standard output, the table on standard error
     assert "1 skipped" in res.stderr
     assert (root.get("tests"), root.get("skipped"), root.get("failures")) == ("1", "1", "0")
@@ -128,14 +125,14 @@ def test_a_file_without_expectations_is_a_skipped_case(tmp_path):
 def test_the_report_replaces_an_earlier_one_atomically(tmp_path):
     report = tmp_path / "report.xml"
     report.write_text("an earlier report\n")
-    res = CliRunner().invoke(main, ["check", str(PAPER / "push-one-finger.yaml"), "--junit", str(report), "-q"])
-    assert res.exit_code == 0 and res.output == ""
+    res = invoke("check", PAPER / "push-one-finger.yaml", "--junit", report, "-q")
+    assert res.returncode == 0 and res.stdout == res.stderr == ""
     assert ET.parse(report).getroot().get("tests") == "1"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report.xml"]  # no temporary file left
 
 
 def test_json_and_junit_cannot_share_standard_output():
-    res = run_cli("check", PAPER / "push-one-finger.yaml", "--json", "-", "--junit", "-")
+    res = invoke("check", PAPER / "push-one-finger.yaml", "--json", "-", "--junit", "-")
     assert res.returncode == 2 and res.stdout == ""
     assert len(res.stderr.strip().splitlines()) == 1 and "--junit" in res.stderr
 
@@ -155,16 +152,16 @@ def test_bad_report_paths_are_refused_before_any_case_and_failed_writes_are_one_
                              (["--json", "r.xml", "--junit", "./r.xml"], "./r.xml: --junit: writes to the same file"),
                              (["--junit", "d/r.xml", "--json", "d/r.xml"],
                               "d/r.xml: --junit: writes to the same file as --json")):
-            res = CliRunner().invoke(main, ["check", one_finger, *args])
-            assert res.exit_code == 2, (args, res.output)
+            res = invoke("check", one_finger, *args)
+            assert res.returncode == 2, (args, res.stdout, res.stderr)
             (line,) = res.stderr.strip().splitlines()
             assert line.startswith("error: ") and needle in line, (args, line)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["d"] and not any((tmp_path / "d").iterdir())
 
     # through a symbolic link: the link stays, its target gets the report
     (tmp_path / "report.xml").symlink_to("d/real.xml")
-    res = CliRunner().invoke(main, ["check", one_finger, "--junit", "report.xml", "-q"])
-    assert res.exit_code == 0 and res.output == ""
+    res = invoke("check", one_finger, "--junit", "report.xml", "-q")
+    assert res.returncode == 0 and res.stdout == res.stderr == ""
     assert (tmp_path / "report.xml").is_symlink()
     assert ET.parse(tmp_path / "d" / "real.xml").getroot().get("tests") == "1"
 
@@ -175,8 +172,8 @@ def test_bad_report_paths_are_refused_before_any_case_and_failed_writes_are_one_
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
     monkeypatch.setattr(os, "replace", full)
-    res = CliRunner().invoke(main, ["check", one_finger, "--junit", "report.xml", "-q"])
-    assert res.exit_code == 1
+    res = invoke("check", one_finger, "--junit", "report.xml", "-q")
+    assert res.returncode == 1
     assert res.stderr.strip().splitlines() == ["error: report.xml: cannot write: No space left on device"]
     assert (tmp_path / "d" / "real.xml").read_bytes() == earlier
     assert sorted(p.name for p in (tmp_path / "d").iterdir()) == ["real.xml"]

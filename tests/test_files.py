@@ -20,11 +20,9 @@ import tempfile
 import threading
 
 import pytest
-from click.testing import CliRunner
-from conftest import PAPER, ROBUSTNESS, strict_json
+from conftest import PAPER, ROBUSTNESS, invoke, strict_json
 
 from robustness_cli import files
-from robustness_cli.cli import main
 from robustness_cli.errors import InputError, OutputError
 
 STATIONARY = PAPER / "push-stationary.yaml"
@@ -81,13 +79,9 @@ class Reader(threading.Thread):
         return self.data
 
 
-def invoke(*args):
-    return CliRunner().invoke(main, [str(a) for a in args])
-
-
 def one_line(res, status, *needles):
     """An in-process result: exit status, one line on standard error naming each needle, no traceback."""
-    assert res.exit_code == status, (res.exit_code, res.output, res.exception)
+    assert res.returncode == status, (res.returncode, res.stdout, res.stderr)
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: "), res.stderr
     for n in needles:
@@ -349,16 +343,16 @@ def test_run_refuses_bad_outputs_with_exit_2(tmp_path, monkeypatch):
 
 def test_run_writes_through_devices_and_fifos(tmp_path):
     regular = tmp_path / "regular.csv"
-    assert invoke("run", STATIONARY, "--csv", regular, "-q").exit_code == 0
+    assert invoke("run", STATIONARY, "--csv", regular, "-q").returncode == 0
     fifo = tmp_path / "pipe"
     os.mkfifo(fifo)
     reader = Reader(fifo)
     res = invoke("run", STATIONARY, "--csv", fifo, "-q")
-    assert res.exit_code == 0, res.output
+    assert res.returncode == 0, res.stderr
     assert reader.result() == regular.read_bytes() and stat.S_ISFIFO(os.lstat(fifo).st_mode)
     null = device(tmp_path / "null", NULL)
     res = invoke("run", STATIONARY, "--json", null)
-    assert res.exit_code == 0 and "robustness  2.94" in res.stdout
+    assert res.returncode == 0 and "robustness  2.94" in res.stdout
     assert is_char_device(null, NULL)
     full = device(tmp_path / "full", FULL)
     one_line(invoke("run", STATIONARY, "--json", full, "-q"), 1, f"{full}: cannot write: No space left on device")
@@ -375,20 +369,20 @@ def test_sweep_outputs(tmp_path, monkeypatch):
     assert listing(tmp_path) == ["d"]
     # a symlink: the rows go to its target, --resume reads and appends through it
     (tmp_path / "link.csv").symlink_to("d/rows.csv")
-    assert invoke(*SWEEP, "-o", "link.csv").exit_code == 0
+    assert invoke(*SWEEP, "-o", "link.csv").returncode == 0
     rows = list(csv.DictReader(open(tmp_path / "d" / "rows.csv", newline="")))
     assert [r["friction"] for r in rows] == ["0.9", "1.0"]
     text = (tmp_path / "d" / "rows.csv").read_text()
     (tmp_path / "d" / "rows.csv").write_text(text[: text.rindex("\n", 0, len(text) - 1) + 1])  # drop a row
-    res = CliRunner().invoke(main, [*SWEEP[:-1], "-o", "link.csv", "--resume"])
-    assert res.exit_code == 0 and "(1 computed, 1 already there" in res.stderr
+    res = invoke(*SWEEP[:-1], "-o", "link.csv", "--resume")
+    assert res.returncode == 0 and "(1 computed, 1 already there" in res.stderr
     assert (tmp_path / "link.csv").is_symlink()
     assert len((tmp_path / "d" / "rows.csv").read_text().splitlines()) == 3
     # a FIFO: written through, no resume
     fifo = tmp_path / "pipe"
     os.mkfifo(fifo)
     reader = Reader(fifo)
-    assert invoke(*SWEEP, "-o", fifo).exit_code == 0
+    assert invoke(*SWEEP, "-o", fifo).returncode == 0
     got = reader.result().decode().splitlines()
     assert got[0].startswith("row,point,friction") and len(got) == 3
     assert stat.S_ISFIFO(os.lstat(fifo).st_mode)

@@ -11,11 +11,9 @@ import sys
 import time
 
 import pytest
-from click.testing import CliRunner
-from conftest import PAPER, ROBUSTNESS, load_paper, strict_json
+from conftest import PAPER, ROBUSTNESS, invoke, load_paper, strict_json
 
 from robustness_cli import InputError, sweep, sweep_dask
-from robustness_cli.cli import main
 
 CORNER = PAPER / "corner.yaml"
 GRID = "friction=0:2.05:0.05"  # 42 points
@@ -141,17 +139,16 @@ def test_a_killed_command_line_client_resumes_to_the_same_values(client, referen
         proc.stderr.close()
     kept = out.read_text().count("\n") - 1
     assert 5 <= kept < 42
-    res = CliRunner().invoke(main, ["sweep", str(CORNER), "--set", GRID, "--method", "paper", "--scheduler", address,
-                                    "-o", str(out), "--resume"])
-    assert res.exit_code == 0, res.output
+    res = invoke("sweep", CORNER, "--set", GRID, "--method", "paper", "--scheduler", address, "-o", out, "--resume")
+    assert res.returncode == 0, res.stderr
     assert f"42 rows of 42 ({42 - kept} computed, {kept} already there, 0 solver errors)" in res.stderr
     assert values(out) == values(reference)
 
 
 def test_cli_sweep_on_the_cluster_to_standard_output_is_in_grid_order(client):
-    res = CliRunner().invoke(main, ["sweep", str(CORNER), "--set", "friction=0.6:1.2:0.2", "--method", "all",
-                                    "--scheduler", client.scheduler.address, "-q"])
-    assert res.exit_code == 0, res.output
+    res = invoke("sweep", CORNER, "--set", "friction=0.6:1.2:0.2", "--method", "all",
+                 "--scheduler", client.scheduler.address, "-q")
+    assert res.returncode == 0, res.stderr
     rows = list(csv.DictReader(res.stdout.splitlines()))
     assert [int(r["row"]) for r in rows] == list(range(8))
     assert [r["method"] for r in rows[:2]] == ["paper", "no-static-friction"]
@@ -173,17 +170,16 @@ def test_an_unreachable_scheduler_is_one_line_with_exit_1(tmp_path):
 
 def test_a_malformed_scheduler_address_is_bad_input():
     require_extra("distributed", "dask")
-    res = CliRunner().invoke(main, ["sweep", str(CORNER), "--set", "friction=0.5", "--scheduler", "foo://x"])
-    assert res.exit_code == 2
+    res = invoke("sweep", CORNER, "--set", "friction=0.5", "--scheduler", "foo://x")
+    assert res.returncode == 2
     (line,) = res.stderr.strip().splitlines()
     assert line.startswith(f"error: {CORNER}: --scheduler foo://x: unknown address scheme")
 
 
 def test_without_the_extra_scheduler_says_how_to_install_it(monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed now raises ImportError
-    res = CliRunner().invoke(main, ["sweep", str(CORNER), "--set", "friction=0.5", "--scheduler", "127.0.0.1:8786",
-                                    "-o", str(tmp_path / "s.csv")])
-    assert res.exit_code == 2
+    res = invoke("sweep", CORNER, "--set", "friction=0.5", "--scheduler", "127.0.0.1:8786", "-o", tmp_path / "s.csv")
+    assert res.returncode == 2
     assert res.stderr.strip().splitlines() == [f"error: {sweep_dask.INSTALL_HINT}"]
     assert "pip install 'robustness-cli[dask]'" in sweep_dask.INSTALL_HINT
     with pytest.raises(sweep_dask.MissingDask):

@@ -13,11 +13,9 @@ import sys
 import time
 
 import pytest
-from click.testing import CliRunner
-from conftest import PAPER, ROBUSTNESS, load_paper, run_cli
+from conftest import PAPER, ROBUSTNESS, invoke, load_paper
 
 from robustness_cli import InputError, sweep
-from robustness_cli.cli import main
 
 CORNER = PAPER / "corner.yaml"
 FAST = ("--method", "no-static-friction")  # the corner's earlier measure: about 0.06 s a point
@@ -75,7 +73,7 @@ def test_a_point_refused_later_is_a_row_error_and_the_sweep_goes_on(tmp_path):
 
 def test_cli_reports_an_invalid_point_with_exit_2_in_one_line(tmp_path):
     out = tmp_path / "s.csv"
-    res = run_cli("sweep", CORNER, "--set", "friction=0.5,-1,0.7,-2", *FAST, "-o", out, "-q")
+    res = invoke("sweep", CORNER, "--set", "friction=0.5,-1,0.7,-2", *FAST, "-o", out, "-q")
     assert res.returncode == 2 and "Traceback" not in res.stderr
     (line,) = res.stderr.strip().splitlines()
     assert line.startswith(f"error: {CORNER}: friction: at sweep point friction=-1: must be at least 0")
@@ -236,7 +234,7 @@ def test_resume_of_a_correct_file_still_completes(finished, tmp_path):
 def test_cli_resume_refusal_names_file_and_line(finished, tmp_path):
     _, src, _ = finished
     bad = edited_csv(src, tmp_path / "bad.csv", 3, "row", "42")
-    res = run_cli("sweep", CORNER, "--set", "friction=0.7,0.8,0.9,1.0", "--method", "all", "-o", bad, "--resume")
+    res = invoke("sweep", CORNER, "--set", "friction=0.7,0.8,0.9,1.0", "--method", "all", "-o", bad, "--resume")
     assert res.returncode == 2
     (line,) = res.stderr.strip().splitlines()
     assert line.startswith(f"error: {bad}:3: cannot resume: row 42 is outside")
@@ -254,7 +252,7 @@ def test_merge_refuses_a_row_that_is_not_in_the_grid(finished, tmp_path, column,
         sweep.merge([bad], tmp_path / "m.csv")
     assert exc.value.file == str(bad) and exc.value.line == 5 and words in exc.value.message
     assert not (tmp_path / "m.csv").exists()
-    res = run_cli("merge", bad, "-o", tmp_path / "m.csv")
+    res = invoke("merge", bad, "-o", tmp_path / "m.csv")
     assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1
     assert res.stderr.startswith(f"error: {bad}:5: ")
 
@@ -279,7 +277,7 @@ def test_merge_keeps_a_partial_file_whose_rows_fit_the_grid(finished, tmp_path):
     (["--scheduler", "127.0.0.1:8786", "--jobs", "2"], "--jobs and --scheduler"),
 ])
 def test_sweep_option_errors_name_the_scenario_file(args, words):
-    res = CliRunner().invoke(main, ["sweep", str(CORNER), *args])
-    assert res.exit_code == 2
+    res = invoke("sweep", CORNER, *args)
+    assert res.returncode == 2
     (line,) = res.stderr.strip().splitlines()
     assert line.startswith(f"error: {CORNER}: ") and words in line and "<scenario>" not in line
