@@ -92,12 +92,16 @@ MODELS = "test_friction_models.py::test_fast_equals_exhaustive_for_each_model"
 LIMIT = "test_measure.py::test_reported_limit_is_a_solution_of_lp_34"
 FLATS = "test_kinematics.py::test_flats_find_the_maximal_patterns_of_the_search"
 NEVER_EXCEED = "test_friction_models.py::test_refined_models_never_exceed_the_earlier_measure"
+DASK = ("test_a_cluster_sweep_writes_the_values_of_jobs_1", "test_a_client_stopped_midway",
+        "test_a_killed_command_line_client", "test_cli_sweep_on_the_cluster", "test_the_api_takes_a_scheduler",
+        "test_a_cluster_sweep_into_a_symlink")
 HEAVY = {
     "exhaustive, sliding_sectors 6": [f"{MODELS}[settings1]"],  # 250 s
     "exhaustive, refined model": [f"{MODELS}[settings3]"],  # 110 s
     "corner exhaustive": ["test_paper.py::test_corner_fast_equals_exhaustive",  # 100 s
                           "test_search.py::test_corner_fast_needs_a_fiftieth_of_the_lps_or_less"],
     "exhaustive, sliding_sectors 3": [f"{MODELS}[settings0]"],  # 50 s
+    "a Dask cluster": [f"test_sweep_dask.py::{t}" for t in DASK],  # 45 s: one LocalCluster, two workers
     "corner turned, enumeration": [f"{FLATS}[corner-overrides1]"],
     "tumbling, independent check": ["test_kinematics.py::test_feasible_set_matches_an_independent_check[tumbling]"],
     "refined models, three frictions": [f"{NEVER_EXCEED}[settings0]", f"{NEVER_EXCEED}[settings2]"],

@@ -82,6 +82,7 @@ def _read_counts():
     return dict(kinematics._test_counts)
 
 
+@pytest.mark.slow  # the module's two-worker cluster
 def test_a_cluster_sweep_writes_the_values_of_jobs_1_and_reuses_each_workers_kinematics(client, reference,
                                                                                        tmp_path):
     client.run(_count_kinematics)
@@ -97,6 +98,7 @@ def test_a_cluster_sweep_writes_the_values_of_jobs_1_and_reuses_each_workers_kin
     assert all(c["enumerations"] == 1 for c in counts if c["lookups"])  # one geometry: enumerated once a worker
 
 
+@pytest.mark.slow  # the module's two-worker cluster
 def test_a_client_stopped_midway_resumes_without_duplicates(client, reference, tmp_path):
     out = tmp_path / "s.csv"
 
@@ -118,6 +120,7 @@ def test_a_client_stopped_midway_resumes_without_duplicates(client, reference, t
     assert values(out) == values(reference)  # every row once, in grid order
 
 
+@pytest.mark.slow  # the module's two-worker cluster
 def test_a_killed_command_line_client_resumes_to_the_same_values(client, reference, tmp_path):
     out = tmp_path / "s.csv"
     address = client.scheduler.address
@@ -145,6 +148,7 @@ def test_a_killed_command_line_client_resumes_to_the_same_values(client, referen
     assert values(out) == values(reference)
 
 
+@pytest.mark.slow  # the module's two-worker cluster
 def test_cli_sweep_on_the_cluster_to_standard_output_is_in_grid_order(client):
     res = invoke("sweep", CORNER, "--set", "friction=0.6:1.2:0.2", "--method", "all",
                  "--scheduler", client.scheduler.address, "-q")
@@ -192,6 +196,7 @@ def test_jobs_and_scheduler_together_are_refused(tmp_path):
         sweep.run(corner_plan(), tmp_path / "s.csv", jobs=2, scheduler="127.0.0.1:8786")
 
 
+@pytest.mark.slow  # the module's two-worker cluster
 def test_the_api_takes_a_scheduler_address(client, reference, tmp_path):
     plan = sweep.make_plan(load_paper("corner"), [sweep.parse_axis("friction=0.1,0.2")], ("paper",))
     out = tmp_path / "s.csv"
@@ -202,6 +207,7 @@ def test_the_api_takes_a_scheduler_address(client, reference, tmp_path):
     assert [[r[k] for k in same] for r in values(out)] == [ref["0.1"], ref["0.2"]]
 
 
+@pytest.mark.slow  # the module's two-worker cluster
 def test_a_cluster_sweep_into_a_symlink_resumes_and_rewrites_its_target_in_grid_order(client, reference, tmp_path):
     (tmp_path / "d").mkdir()
     link, jl_link = tmp_path / "rows.csv", tmp_path / "rows.jsonl"
