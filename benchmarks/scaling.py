@@ -35,6 +35,8 @@ def box_scenario(contacts: int, friction: float = 0.8) -> dict:
         15: [("floor", 2, -1, 2), ("wall", 0, 1, 2), ("side", 1, 1, 2)],
         20: [("floor", 2, -1, 3), ("wall", 0, 1, 2), ("side", 1, 1, 2)],
         30: [("floor", 2, -1, 3), ("wall", 0, 1, 3), ("side", 1, 1, 3)],
+        40: [("floor", 2, -1, 4), ("wall", 0, 1, 4), ("side", 1, 1, 2)],
+        50: [("floor", 2, -1, 4), ("wall", 0, 1, 4), ("side", 1, 1, 4)],
     }
     cs = []
     for name, axis, side, k in layouts[contacts]:

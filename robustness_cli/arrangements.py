@@ -1,4 +1,4 @@
-"""Cells of central hyperplane arrangements, by linear algebra alone.
+"""Cells of central hyperplane arrangements, by linear algebra alone, many arrangements at once.
 
 The open cells of {x in R^d : f_i . x != 0 for all i} are polyhedral cones. After removing the
 lineality space (the directions every form ignores), each cell of an essential arrangement of
@@ -7,8 +7,10 @@ r - 1 independent hyperplanes. So: find every such ray, take the cells of the lo
 around it (the hyperplanes through it, one dimension lower), and collect the sign vectors.
 
 Around a ray that lies on exactly r - 1 hyperplanes (the generic case) the local cells are all
-2^(r-1) sign choices, so most rays need no recursion: each flat is handled in a few array
-operations. Every cell is returned with all its extreme rays; their sum is an interior point.
+2^(r-1) sign choices; the local arrangements around the other rays are solved the same way, all
+those of one size together. Arrangements of equal size and rank are solved together in arrays,
+with no loop per arrangement, ray or cell; a cell is known by its sign vector packed into
+integers. Every cell is returned with all its extreme rays; their sum is an interior point.
 """
 
 from __future__ import annotations
@@ -20,6 +22,9 @@ import numpy as np
 
 #: relative size below which a singular value or a form's value counts as zero
 RANK_TOL = 1e-9
+
+#: candidate rays (arrangement times (r - 1)-subset of its forms) handled in one array
+BLOCK = 1 << 16
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,13 +65,52 @@ class Cells:
             return out
         if varies_off(f, self.rowspace):
             return ~out
-        tol = RANK_TOL * np.linalg.norm(f, axis=1)
-        vals = self.rays[self.ray_of] @ f.T  # (incidences, forms)
-        q, size = f.shape[0], len(self.signs) * f.shape[0]
-        at = (self.cell_of[:, None] * q + np.arange(q)[None, :]).ravel()  # (cell, form) of each value
-        pos = np.bincount(at, weights=(vals > tol).ravel(), minlength=size)
-        neg = np.bincount(at, weights=(vals < -tol).ravel(), minlength=size)
-        return ((pos > 0) & (neg > 0)).reshape(-1, q).any(axis=1)
+        return split_cells(self.rays[self.ray_of] @ f.T, self.cell_of, len(self.signs),
+                           RANK_TOL * np.linalg.norm(f, axis=1))
+
+
+def split_cells(values, cell_of, cells: int, tol) -> np.ndarray:
+    """(cells,) bool: is some column of ``values`` (incidences, forms), a form's value at the
+    extreme ray of each incidence, above ``tol`` (broadcast against ``values``) at one ray of a
+    cell and below -``tol`` at another?"""
+    out = np.zeros(cells, dtype=bool)
+    if values.shape[1] == 0 or not len(values):
+        return out
+    order = np.argsort(cell_of, kind="stable")
+    cell_of = cell_of[order]
+    starts = np.flatnonzero(np.r_[True, cell_of[1:] != cell_of[:-1]])
+    pos = _any_per_cell((values > tol)[order], starts)
+    neg = _any_per_cell((values < -tol)[order], starts)
+    out[cell_of[starts]] = (pos & neg).any(axis=1)
+    return out
+
+
+def split_by_signs(positive, negative, cells: CellBatch) -> np.ndarray:
+    """(cells,) bool: is some column of ``positive`` or ``negative`` (rays, forms), a form's
+    sign at each of the batch's rays, positive at one extreme ray of a cell and negative at another?"""
+    out = np.zeros(len(cells), dtype=bool)
+    if positive.shape[1] == 0 or not len(cells.cell_of):
+        return out
+    # incidences come in order of cell
+    starts = np.flatnonzero(np.r_[True, cells.cell_of[1:] != cells.cell_of[:-1]])
+    pos = _any_per_cell(positive, starts, cells.ray_of)
+    neg = _any_per_cell(negative, starts, cells.ray_of)
+    out[cells.cell_of[starts]] = (pos & neg).any(axis=1)
+    return out
+
+
+def _any_per_cell(flags, starts, rows=None) -> np.ndarray:
+    """OR of boolean rows (n, q) (taken at ``rows`` when given) over the runs that begin at
+    ``starts``, by 64-bit words."""
+    words = sign_keys(flags)
+    q = flags.shape[1]
+    out = np.zeros((len(starts), q), dtype=bool)
+    for w, word in enumerate(words):
+        merged = np.bitwise_or.reduceat(word if rows is None else word[rows], starts)
+        width = min(64, q - 64 * w)
+        bits = np.unpackbits(merged.view(np.uint8).reshape(-1, 8), axis=1, bitorder="little")[:, :width]
+        out[:, 64 * w: 64 * w + width] = bits.astype(bool)
+    return out
 
 
 def varies_off(forms, rowspace) -> bool:
@@ -109,49 +153,156 @@ def complements(us) -> np.ndarray:
     return h[:, :, 1:]
 
 
+def parallel_classes(unit) -> tuple:
+    """For unit forms (n, h, d), per arrangement: the first form parallel to each (n, h), whether
+    a form is the first of its class (n, h), and its sign against that first form (n, h)."""
+    gram = np.einsum("nid,njd->nij", unit, unit)
+    first = np.argmax(np.abs(np.abs(gram) - 1.0) <= RANK_TOL, axis=2)
+    head = first == np.arange(unit.shape[1])[None, :]
+    sign_of = np.sign(np.take_along_axis(gram, first[:, :, None], axis=2)[:, :, 0]).astype(np.int8)
+    return first, head, sign_of
+
+
 def arrangement(forms) -> Cells:
     """Open cells of the arrangement of the rows of ``forms`` (h, d), none of which is zero."""
-    f = np.asarray(forms, dtype=float)
-    h, d = f.shape
-    if h == 0:
-        empty = np.zeros(0, dtype=int)
-        return Cells(np.zeros((1, 0), dtype=np.int8), np.zeros((0, d)), empty, empty, np.zeros((d, 0)))
-    norms = np.linalg.norm(f, axis=1)
-    if np.any(norms <= RANK_TOL):
-        raise ValueError("a zero form has no strict sign")
-    unit = f / norms[:, None]
-    # parallel forms share a hyperplane: keep the first of each group
-    gram = unit @ unit.T
-    first = np.argmax(np.abs(np.abs(gram) - 1.0) <= RANK_TOL, axis=1)
-    reps = np.unique(first)
-    rep_of = np.searchsorted(reps, first)
-    sign_of = np.sign(gram[np.arange(h), first])
-    g = unit[reps]
-    basis = _orthonormal_rows(g)[0]
-    signs, rays, cell_of, ray_of = _essential(g @ basis)
-    signs = (sign_of[None, :] * signs[:, rep_of]).astype(np.int8)
-    return Cells(signs, rays @ basis.T, cell_of, ray_of, basis)
+    return arrangements([forms])[0]
 
 
-def _essential(g):
-    """(signs, rays, cell_of, ray_of) of distinct, pairwise non-parallel forms g (h, r) of
-    full rank r, in coordinates of R^r."""
-    h, r = g.shape
-    if r == 1:
-        signs = np.stack([np.sign(g[:, 0]), -np.sign(g[:, 0])]).astype(np.int8)
-        return signs, np.array([[1.0], [-1.0]]), np.array([0, 1]), np.array([0, 1])
+def arrangements(many) -> list:
+    """:func:`arrangement` of each of several arrays of forms, those of one size and rank at once."""
+    many = [np.asarray(f, dtype=float) for f in many]
+    out = [None] * len(many)
+    shapes = {}
+    for i, f in enumerate(many):
+        if f.shape[0] == 0:
+            d = f.shape[1]
+            empty = np.zeros(0, dtype=int)
+            out[i] = Cells(np.zeros((1, 0), dtype=np.int8), np.zeros((0, d)), empty, empty, np.zeros((d, 0)))
+        else:
+            shapes.setdefault(f.shape, []).append(i)
+    for (h, d), idx in shapes.items():
+        f = np.stack([many[i] for i in idx])
+        norms = np.linalg.norm(f, axis=2)
+        if np.any(norms <= RANK_TOL):
+            raise ValueError("a zero form has no strict sign")
+        unit = f / norms[..., None]
+        _, sv, vt = np.linalg.svd(unit)
+        rank = (sv > RANK_TOL * np.maximum(1.0, sv[:, :1])).sum(axis=1)
+        # parallel forms share a hyperplane: keep the first of each class
+        first, head, sign_of = parallel_classes(unit)
+        position = np.take_along_axis(np.cumsum(head, axis=1) - 1, first, axis=1)
+        distinct = head.sum(axis=1)
+        for hh, r in sorted(set(zip(distinct.tolist(), rank.tolist()))):
+            group = np.flatnonzero((distinct == hh) & (rank == r))
+            reps = np.nonzero(head[group])[1].reshape(len(group), hh)
+            basis = vt[group, :r, :]  # (m, r, d)
+            g = np.einsum("mhd,mrd->mhr", np.take_along_axis(unit[group], reps[..., None], axis=1), basis)
+            cells = essential_cells(g)
+            cell_at = np.searchsorted(cells.problem, np.arange(len(group) + 1))
+            inc_at = np.searchsorted(cells.cell_of, cell_at)
+            for q, i in enumerate(group):
+                c0, c1, k0, k1 = cell_at[q], cell_at[q + 1], inc_at[q], inc_at[q + 1]
+                signs = (sign_of[i][None, :] * cells.signs[c0:c1][:, position[i]]).astype(np.int8)
+                used, ray_of = np.unique(cells.ray_of[k0:k1], return_inverse=True)
+                out[idx[i]] = Cells(signs, cells.rays[used] @ basis[q], cells.cell_of[k0:k1] - c0, ray_of.reshape(-1),
+                                    basis[q].T)
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class CellBatch:
+    """The open cells of n essential arrangements, each of h distinct, pairwise non-parallel
+    unit forms of rank r in R^r.
+
+    Cells come in order of arrangement (``problem``), then of the number whose bit q is set where
+    form q is positive (form h - 1 the most significant). Ray ``ray_of[k]`` (a row of ``rays``)
+    lies on the closure of cell ``cell_of[k]``; every extreme ray of every cell is listed, the
+    incidences in order of cell.
+    """
+
+    problem: np.ndarray  # (C,) int
+    signs: np.ndarray  # (C, h) int8
+    rays: np.ndarray  # (R, r)
+    cell_of: np.ndarray  # (K,) int
+    ray_of: np.ndarray  # (K,) int
+
+    def __len__(self) -> int:
+        return len(self.signs)
+
+
+def sign_keys(positive) -> list:
+    """Sort keys of boolean rows (n, h): 64-bit words, the least significant first (bit j of
+    word w is column 64 w + j)."""
+    n, h = positive.shape
+    width = max(8, -(-h // 64) * 64)
+    padded = np.zeros((n, width), dtype=bool)
+    padded[:, :h] = positive
+    words = np.packbits(padded, axis=1, bitorder="little").view("<u8")
+    return [words[:, w] for w in range(words.shape[1])]
+
+
+def _distinct(problem, flags):
+    """Rows (n, h) of boolean flags, one problem each: their order by (problem, flags as a
+    number with bit q for column q), and which sorted rows begin a new (problem, flags)."""
+    n, h = flags.shape
+    bits = int(problem.max()).bit_length() if n else 0
+    keys = sign_keys(flags)
+    if h + bits <= 62:
+        key = keys[0].astype(np.int64) | (problem.astype(np.int64) << h)
+        order = np.argsort(key)
+        ranked = key[order]
+        return order, np.r_[True, ranked[1:] != ranked[:-1]] if n else np.zeros(0, dtype=bool)
+    order = np.lexsort(keys + [problem])
+    new = np.zeros(n, dtype=bool)
+    new[:1] = True
+    if n > 1:
+        new[1:] = problem[order][1:] != problem[order][:-1]
+        for k in keys:
+            new[1:] |= k[order][1:] != k[order][:-1]
+    return order, new
+
+
+def _collect(problem, rows, ray_of, rays) -> CellBatch:
+    """Distinct sign rows per problem as cells, with the incidences (row -> its cell, its ray)."""
+    order, new = _distinct(problem, rows > 0)
+    first = order[new]
+    return CellBatch(problem[first], rows[first], rays, np.cumsum(new) - 1, ray_of[order])
+
+
+def _empty(h, r) -> CellBatch:
+    none = np.zeros(0, dtype=np.intp)
+    return CellBatch(none, np.zeros((0, h), dtype=np.int8), np.zeros((0, r)), none, none)
+
+
+def essential_cells(g) -> CellBatch:
+    """Cells of n essential arrangements at once: ``g`` (n, h, r) holds each one's distinct,
+    pairwise non-parallel unit forms, of rank r."""
+    n, h, r = g.shape
+    if n == 0:
+        return _empty(h, r)
+    if r == 1:  # h == 1: the two half-lines
+        s = np.sign(g[:, :, 0]).astype(np.int8)
+        rows = np.stack([s, -s], axis=1).reshape(2 * n, h)
+        rays = np.array([[1.0], [-1.0]])
+        return _collect(np.repeat(np.arange(n), 2), rows, np.tile([0, 1], n), rays)
     if r == 2:
         return _sectors(g)
-    lines = _candidate_lines(g)
-    vals = lines @ g.T
+    combos = _combos(h, r - 1)
+    step = max(1, BLOCK // len(combos))
+    if step < n:
+        parts = [essential_cells(g[i: i + step]) for i in range(0, n, step)]
+        return _concat(parts, [min(step, n - i) for i in range(0, n, step)], h, r)
+    lines, prob = _candidate_lines(g, combos)
+    vals = np.einsum("kr,khr->kh", lines, g[prob])
     zero = np.abs(vals) <= RANK_TOL
-    keep, _ = _unique_rows(zero)  # one line per set of hyperplanes
-    lines, vals, zero = lines[keep], vals[keep], zero[keep]
-    n = len(lines)
-    rays = np.concatenate([lines, -lines])  # ray k + s n is (1 - 2 s) times line k
+    order, new = _distinct(prob, zero)  # one line per set of hyperplanes through it
+    keep = np.sort(order[new])
+    lines, prob, vals, zero = lines[keep], prob[keep], vals[keep], zero[keep]
+    u = len(lines)
+    rays = np.concatenate([lines, -lines])  # ray k + s u is (1 - 2 s) times line k
     base = np.sign(vals).astype(np.int8)
     count = zero.sum(axis=1)
-    rows, ids = [], []
+    all_rows, all_prob, all_ray = [], [], []
     generic = np.flatnonzero(count == r - 1)
     if len(generic):
         through = np.nonzero(zero[generic])[1].reshape(len(generic), r - 1)
@@ -159,57 +310,103 @@ def _essential(g):
         s = np.array([1, -1], dtype=np.int8)[:, None, None, None] * base[generic][None, None]
         s = np.broadcast_to(s, (2, len(choices), len(generic), h)).copy()
         s[:, :, np.arange(len(generic))[:, None], through] = choices[None, :, None, :]
-        rows.append(s.reshape(-1, h))
-        ray_id = np.arange(2)[:, None, None] * n + generic[None, None, :]
-        ids.append(np.broadcast_to(ray_id, (2, len(choices), len(generic))).reshape(-1))
-    for k in np.flatnonzero(count > r - 1):  # several hyperplanes more than needed: recurse
-        on = np.flatnonzero(zero[k])
-        # hyperplanes through the line stay distinct and unit in its orthogonal complement
-        local = _essential(g[on] @ complements(lines[k][None])[0])[0]
+        all_rows.append(s.reshape(-1, h))
+        ray_id = np.arange(2)[:, None, None] * u + generic[None, None, :]
+        all_ray.append(np.broadcast_to(ray_id, (2, len(choices), len(generic))).reshape(-1))
+        all_prob.append(np.broadcast_to(prob[generic], (2, len(choices), len(generic))).reshape(-1))
+    special = np.flatnonzero(count > r - 1)
+    for k in np.unique(count[special]):  # more hyperplanes than needed: their local cells
+        at = special[count[special] == k]
+        on = np.nonzero(zero[at])[1].reshape(len(at), k)
+        # hyperplanes through a line stay distinct and unit in its orthogonal complement
+        local_forms = np.einsum("akr,ars->aks", g[prob[at][:, None], on], complements(lines[at]))
+        local = essential_cells(local_forms)
         for side, sgn in enumerate((1, -1)):
-            s = np.repeat(sgn * base[k][None], len(local), axis=0)
-            s[:, on] = local
-            rows.append(s)
-            ids.append(np.full(len(local), k + side * n))
-    rows = np.concatenate(rows)
-    first, cell_of = _unique_rows(rows > 0)
-    return rows[first], rays, cell_of, np.concatenate(ids)
+            s = sgn * base[at[local.problem]]
+            np.put_along_axis(s, on[local.problem], local.signs, axis=1)
+            all_rows.append(s)
+            all_ray.append(at[local.problem] + side * u)
+            all_prob.append(prob[at[local.problem]])
+    if not all_rows:
+        return _empty(h, r)
+    return _collect(np.concatenate(all_prob), np.concatenate(all_rows), np.concatenate(all_ray), rays)
 
 
-def _unique_rows(b):
-    """(index of the first of each distinct row, row -> distinct row) for a boolean (n, h)."""
-    if b.shape[1] <= 62:
-        keys = b.astype(np.int64) @ (np.int64(1) << np.arange(b.shape[1], dtype=np.int64))
-    else:
-        keys = np.unique(b, axis=0, return_inverse=True)[1].reshape(-1)
-    order = np.argsort(keys, kind="stable")
-    ranked = keys[order]
-    new = np.empty(len(keys), dtype=bool)
-    new[:1] = True
-    new[1:] = ranked[1:] != ranked[:-1]
-    inverse = np.empty(len(keys), dtype=np.intp)
-    inverse[order] = np.cumsum(new) - 1
-    return order[new], inverse
+def _concat(parts, sizes, h, r) -> CellBatch:
+    """One batch from batches of consecutive problems."""
+    offset, cells, rays = 0, 0, 0
+    problem, signs, ray_list, cell_of, ray_of = [], [], [], [], []
+    for part, size in zip(parts, sizes, strict=True):
+        problem.append(part.problem + offset)
+        signs.append(part.signs)
+        ray_list.append(part.rays)
+        cell_of.append(part.cell_of + cells)
+        ray_of.append(part.ray_of + rays)
+        offset += size
+        cells += len(part.signs)
+        rays += len(part.rays)
+    if not parts:
+        return _empty(h, r)
+    return CellBatch(np.concatenate(problem), np.concatenate(signs), np.concatenate(ray_list),
+                     np.concatenate(cell_of), np.concatenate(ray_of))
 
 
-def _candidate_lines(g):
-    """Unit null vectors of every r - 1 forms of rank r - 1 (the arrangement's 1-dim flats)."""
-    h, r = g.shape
+def _candidate_lines(g, combos):
+    """Unit null vectors of every r - 1 forms of rank r - 1 (the arrangements' 1-dim flats),
+    and the arrangement of each."""
+    n, h, r = g.shape
+    sub = g[:, combos]  # (n, K, r - 1, r)
+    prob = np.repeat(np.arange(n), len(combos))
+    sub = sub.reshape(-1, r - 1, r)
     if r == 3:
-        i, j = _pairs(h)
-        a, b = g[i], g[j]
-        c = np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                      a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
-        n = np.sqrt(np.einsum("ij,ij->i", c, c))
-        keep = n > RANK_TOL
-        return c[keep] / n[keep][:, None]
-    combos = np.array(list(itertools.combinations(range(h), r - 1)))
-    _, s, vt = np.linalg.svd(g[combos])  # (K, r-1, r): the null vector is the last row of vt
-    keep = s[:, -1] > RANK_TOL * np.maximum(1.0, s[:, 0])
-    return vt[keep, -1, :]
+        c = _cross(sub[:, 0], sub[:, 1])
+    else:
+        # the null vector of r - 1 rows: signed minors (the cross product's generalisation)
+        c = np.empty((len(sub), r))
+        for j in range(r):
+            minor = sub[:, :, _OTHERS[r][j]]
+            if r == 4:
+                c[:, j] = np.einsum("ni,ni->n", minor[:, 0], _cross(minor[:, 1], minor[:, 2]))
+            else:
+                c[:, j] = np.linalg.det(minor)
+            if j % 2:
+                c[:, j] = -c[:, j]
+    norm = np.sqrt(np.einsum("ij,ij->i", c, c))  # the product of the rows' singular values
+    keep = norm > RANK_TOL
+    return c[keep] / norm[keep][:, None], prob[keep]
 
 
-_PAIRS: dict = {}
+def _sectors(g) -> CellBatch:
+    """Cells of distinct lines through the origin of the plane: the sectors between them, each
+    bounded by two consecutive rays of the lines (by angle)."""
+    n, h, _ = g.shape
+    phi = np.arctan2(g[:, :, 1], g[:, :, 0])  # (n, h)
+    theta = np.sort(np.mod(np.concatenate([phi - np.pi / 2, phi + np.pi / 2], axis=1), 2 * np.pi), axis=1)
+    mids = 0.5 * (theta + np.concatenate([theta[:, 1:], theta[:, :1] + 2 * np.pi], axis=1))
+    signs = np.sign(np.cos(mids[:, :, None] - phi[:, None, :])).astype(np.int8)  # (n, 2h, h)
+    rays = np.stack([np.cos(theta), np.sin(theta)], axis=2).reshape(-1, 2)
+    k = np.arange(2 * h)
+    ray_of = (np.arange(n)[:, None, None] * 2 * h + np.stack([k, (k + 1) % (2 * h)], axis=1)[None]).reshape(-1)
+    rows = np.repeat(signs.reshape(-1, h), 2, axis=0)
+    return _collect(np.repeat(np.arange(n), 4 * h), rows, ray_of, rays)
+
+
+def _cross(a, b):
+    """Row-wise cross products of (n, 3) arrays."""
+    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+
+
+class _Others(dict):
+    """r -> for each column j of r, the other columns (remembered)."""
+
+    def __missing__(self, r):
+        self[r] = [np.array([i for i in range(r) if i != j]) for j in range(r)]
+        return self[r]
+
+
+_OTHERS = _Others()
+_COMBOS: dict = {}
 _CHOICES: dict = {}
 
 
@@ -220,20 +417,8 @@ def _choices(k):
     return _CHOICES[k]
 
 
-def _pairs(h):
-    """Index pairs i < j of h items (remembered)."""
-    if h not in _PAIRS:
-        _PAIRS[h] = np.triu_indices(h, 1)
-    return _PAIRS[h]
-
-
-def _sectors(g):
-    """Cells of distinct lines through the origin of the plane: the sectors between them, each
-    bounded by two consecutive rays of the lines (by angle)."""
-    phi = np.arctan2(g[:, 1], g[:, 0])
-    theta = np.sort(np.mod(np.concatenate([phi - np.pi / 2, phi + np.pi / 2]), 2 * np.pi))
-    mids = 0.5 * (theta + np.append(theta[1:], theta[0] + 2 * np.pi))
-    signs = np.sign(np.cos(mids[:, None] - phi[None, :])).astype(np.int8)
-    k = np.arange(len(theta))
-    rays = np.stack([np.cos(theta), np.sin(theta)], axis=1)
-    return signs, rays, np.repeat(k, 2), np.stack([k, (k + 1) % len(theta)], axis=1).reshape(-1)
+def _combos(h, k):
+    """Every k-subset of h items, (C(h, k), k) (remembered)."""
+    if (h, k) not in _COMBOS:
+        _COMBOS[(h, k)] = np.array(list(itertools.combinations(range(h), k)), dtype=np.intp).reshape(-1, k)
+    return _COMBOS[(h, k)]

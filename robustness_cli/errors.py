@@ -21,3 +21,8 @@ class InputError(Exception):
         if self.key:
             return f"{where}: {self.key}: {self.message}"
         return f"{where}: {self.message}"
+
+
+class ScenarioTooLarge(InputError):
+    """A scenario whose patterns exceed limits.MAX_PATTERNS: reported like bad input (exit 2),
+    with the limit and the settings that lower the count."""

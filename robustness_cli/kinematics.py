@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import arrangements, tolerances
+from . import flats, limits, tolerances
 from .contact_model import ContactModel
 from .geometry import skew
 from .lp import INFEASIBLE, OPTIMAL, LinearProgram
@@ -317,8 +317,7 @@ def maximal_patterns(model: ContactModel) -> Enumeration:
         return Enumeration(list(en.feasible), list(en.maximal), [], en.visited, 0)
     if len(_MEMO) >= _MEMO_SIZE:
         _MEMO.pop(next(iter(_MEMO)))
-    # non-penetration adds inequalities the flats do not see: search, with caches
-    en = enumerate_patterns(model, True) if model.non_penetration else maximal_by_flats(model)
+    en = maximal_by_flats(model)
     _MEMO[key] = en
     return Enumeration(list(en.feasible), list(en.maximal), [], en.visited, en.lp_solves)
 
@@ -348,87 +347,41 @@ def maximal_among(feasible, eligible, codes: int = 4) -> list:
 
 
 def maximal_by_flats(model: ContactModel) -> Enumeration:
-    """The maximal feasible patterns, by linear algebra and no LP.
+    """The maximal feasible patterns, by linear algebra and no LP (see flats.py).
 
     For a pattern P = (B, S) let L_B be the motions (V, theta_dot) with zero normal velocity at
     every contact of B. P is maximal exactly when (i) B is every contact whose normal velocity
-    vanishes on L_B and whose two tangential velocities do not, (ii) S is the sign vector of an
-    open cell of the arrangement of B's tangential velocities in L_B, and (iii) no other contact
-    k whose tangential velocities do not vanish on L_B and ker n_k has a normal velocity taking
-    both signs on that cell (else k could join in virtual sliding). So: enumerate the flats L_B
-    as intersections of normal hyperplanes, then the cells of each (see arrangements.py).
+    vanishes on L_B and whose line velocities do not, (ii) S is the sign vector of an open cell
+    of the arrangement of B's line velocities in L_B, and (iii) no other contact can join that
+    cell in virtual sliding. So: enumerate the flats L_B as intersections of normal hyperplanes,
+    then the cells of each (arrangements.py); with non-penetration, the faces of the cone of
+    motions that penetrate no support instead of the flats.
     """
-    forms, _ = motion_forms(model)
-    eligible = np.array([int(i) for i in model.eligible], dtype=int)
-    dim = forms.shape[1]
+    forms, theta_cols = motion_forms(model)
     rs = 1 + model.line_count
     p = model.line_count
+    forms, freed = flats.free_normals(forms, theta_cols, rs)
+    eligible = np.array([int(i) for i in model.eligible], dtype=int)
+    dim = forms.shape[1]
     normals = forms[rs * eligible].reshape(-1, dim)
     lines = np.stack([forms[rs * eligible + 1 + k].reshape(-1, dim) for k in range(p)])  # (p, contacts, dim)
-    bit = 1 << np.arange(p)  # a strict sign vector as a number: bit k set where s_k = +1
-    code_of = np.zeros(1 << p, dtype=int)
-    for c, sg in enumerate(model.sectors):
-        code_of[int(sum(b for b, sk in zip(bit, sg, strict=True) if sk > 0))] = c + 1
-    tol = arrangements.RANK_TOL
-    n_scale = np.maximum(np.linalg.norm(normals, axis=1), tolerances.ZERO_LENGTH)
-    line_scale = np.maximum(np.linalg.norm(lines, axis=2), tolerances.ZERO_LENGTH)  # (p, contacts)
+    code_of = flats.SectorCodes(model.sectors)
+    hint = _size_hint(model)
+    if model.non_penetration:
+        codes, visited = flats.nonpenetrating_maximal(forms[::rs], eligible, lines, code_of, hint)
+    else:
+        codes, visited = flats.paper_maximal(normals, lines, freed[eligible], code_of, hint)
+    patterns = np.zeros((len(codes), model.size), dtype=int)
+    patterns[:, eligible] = codes
+    maximal = list(map(tuple, patterns.tolist()))
+    return Enumeration(list(maximal), maximal, [], visited, 0)
 
-    def alive(rows_on_flat, s):  # which forms do not vanish on a flat, given them restricted
-        return np.einsum("...i,...i->...", rows_on_flat, rows_on_flat) > (tol * s) ** 2
 
-    # a flat is known by the contacts whose normals vanish on it: a boolean mask, packed as key
-    z0 = ~alive(normals, n_scale)
-    flats = {np.packbits(z0).tobytes(): (np.eye(dim), z0)}
-    queue = list(flats)
-    cut_of = {}
-    while queue:
-        key = queue.pop()
-        basis, z = flats[key]
-        g = normals @ basis
-        outside = np.flatnonzero(~z)
-        if not len(outside):
-            cut_of[key] = np.zeros((0, basis.shape[1]))
-            continue
-        # contacts outside z whose normals cut the flat along one hyperplane form a group; the
-        # normals vanishing on that hyperplane are z's and the group's
-        u = g[outside] / np.sqrt(np.einsum("ij,ij->i", g[outside], g[outside]))[:, None]
-        first = np.argmax(np.abs(np.abs(u @ u.T) - 1.0) <= tol, axis=1)
-        heads, group = np.unique(first, return_inverse=True)
-        h = arrangements.complements(u[heads])  # (groups, r, r - 1)
-        vanish = np.repeat(z[None], len(heads), axis=0)
-        vanish[group, outside] = True
-        # a contact cuts the flat when its line velocities survive on its own hyperplane
-        on_lines = np.einsum("pmr,mrs->pms", lines[:, outside] @ basis, h[group])
-        cut = alive(on_lines, line_scale[:, outside]).all(axis=0)
-        packed = np.packbits(vanish, axis=1)
-        for n in range(len(heads)):
-            zk = packed[n].tobytes()
-            if zk not in flats:
-                flats[zk] = (basis @ h[n], vanish[n])
-                queue.append(zk)
-        cut_of[key] = g[outside[cut]]
-
-    out = Enumeration([], [])
-    m = model.size
-    for key in sorted(flats, key=lambda k: (int(flats[k][1].sum()), np.flatnonzero(flats[k][1]).tolist())):
-        basis, z = flats[key]
-        zl = np.flatnonzero(z)
-        slide = zl[alive(lines[:, zl] @ basis, line_scale[:, zl]).all(axis=0)]
-        # normals[zl] has rank dim - dim(flat): the flat is the null space of its vanishing normals
-        if len(slide) != len(zl) and np.linalg.matrix_rank(normals[slide].reshape(-1, dim)) \
-                != dim - basis.shape[1]:
-            continue  # the flat is not L_B of its own sliding contacts
-        tforms = (lines[:, slide] @ basis).transpose(1, 0, 2).reshape(p * len(slide), basis.shape[1])
-        if arrangements.varies_off(cut_of[key], arrangements.row_space(tforms)):
-            continue  # a normal velocity takes both signs on every cell: nothing is maximal here
-        cells = arrangements.arrangement(tforms)
-        out.visited += len(cells)
-        signs = cells.signs[~cells.split_by(cut_of[key])]
-        signs = signs.reshape(len(signs), len(slide), p)
-        codes = code_of[((signs > 0) * bit).sum(axis=2)]  # (cells, sliding contacts)
-        patterns = np.zeros((len(codes), m), dtype=int)
-        patterns[:, eligible[slide]] = codes
-        out.maximal.extend(map(tuple, patterns.tolist()))
-    out.feasible = list(out.maximal)
-    return out
-
+def _size_hint(model: ContactModel) -> str:
+    """Which settings lower the number of patterns of a model (for errors.ScenarioTooLarge)."""
+    ways = ["fewer contacts (a face brings five point contacts, a line three)"]
+    if model.line_count > 2:
+        ways.append(f"fewer settings.sliding_sectors (now {model.line_count})")
+    if not model.non_penetration:
+        ways.append("settings.non_penetration: true, which prunes patterns")
+    return "lower it with " + ", or ".join(ways)
