@@ -14,6 +14,7 @@ import argparse
 import multiprocessing as mp
 import os
 import platform
+import resource
 import subprocess
 import sys
 import time
@@ -23,7 +24,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
-from scaling import box_scenario  # noqa: E402
+from scaling import LAYOUTS, box_scenario  # noqa: E402
 
 from robustness_cli import contact_model, kinematics, measure, scenario  # noqa: E402
 from robustness_cli.tolerances import values_equal  # noqa: E402
@@ -86,6 +87,38 @@ def exhaustive_with_timeout(timeout, path=None, overrides=(), data=None):
     p.start()
     got = parent.recv() if parent.poll(timeout) else None
     p.terminate()
+    p.join()
+    return got
+
+
+# maximal patterns and values of the scaling boxes by the earlier enumeration (version c455213,
+# before the flats were restricted to those of their own sliding contacts)
+EARLIER = {5: (28, 6.701164073317954), 10: (600, 6.702912986009995), 15: (2214, 8.438883549468834),
+           20: (6814, 15.957649285716563), 30: (42588, 32.12593848446057), 40: (131584, float("inf")),
+           50: (297246, float("inf"))}
+
+
+def _scaling_row(conn, n):
+    """One row of the scaling table in a fresh process: enumeration, then the search, then the
+    process's peak resident set."""
+    m = contact_model.build(scenario.validate(box_scenario(n)))
+    t = time.perf_counter()
+    kinematics.maximal_patterns(m)
+    t_enum = time.perf_counter() - t
+    t = time.perf_counter()
+    r = measure.evaluate(m, "paper", "fast")  # the enumeration is remembered: this is the search
+    t_search = time.perf_counter() - t
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # kB on Linux
+    conn.send((r.status, r.minimax, dict(r.counts), t_enum, t_search, rss))
+
+
+def scaling_row(n):
+    """(status, value, counts, enumeration s, search s, peak RSS in MB) of the scaling box of n contacts."""
+    ctx = mp.get_context("spawn")
+    parent, child = ctx.Pipe(duplex=False)
+    p = ctx.Process(target=_scaling_row, args=(child, n))
+    p.start()
+    got = parent.recv()
     p.join()
     return got
 
@@ -173,7 +206,34 @@ def main():
           "", "The refined model is `settings.friction_model: refined` (6 sectors, non-penetration, bases "
           "turned by 10 degrees), fast search, enumeration included."])
 
-    # 2. the corner: one friction value, and a sweep of 21
+    # 2. the refined model against the paper's, side by side
+    rows = []
+    for label, path, overrides in (PAPER[3], PAPER[5]):
+        runs = {"paper": model_of(path, overrides),
+                "refined": model_of(path, list(overrides) + [("settings.friction_model", "refined")])}
+        best = {k: (None, float("inf")) for k in runs}
+        for _ in range(max(args.repeats, 5)):
+            for k, mk in runs.items():
+                r, dt = timed(mk, "paper", "fast")
+                if dt < best[k][1]:
+                    best[k] = (r, dt)
+        (paper, t_paper), (refined, t_refined) = best["paper"], best["refined"]
+        search = kinematics.enumerate_patterns(runs["refined"], True)  # the depth-first search, for reference
+        same = set(search.maximal) == set(kinematics.maximal_patterns(runs["refined"]).maximal)
+        rows.append([label, fmt(paper.minimax), f"{t_paper:.3f}", fmt(refined.minimax), f"{t_refined:.3f}",
+                     f"{t_refined / t_paper:.1f}", refined.counts["maximal_patterns"],
+                     refined.counts["kinematic_lp_solves"], refined.counts["force_lp_solves"],
+                     search.lp_solves, "yes" if same else "NO"])
+    show(["## The refined model against the paper's", "",
+          "`settings.friction_model: refined` (6 sectors, non-penetration, bases turned by 10 degrees) and the "
+          f"paper's model, fast search, enumeration included, best of {max(args.repeats, 5)} taken in turn. "
+          "Both enumerate their maximal patterns without LPs; the depth-first search of eq. (28) with its "
+          "feasibility LPs is run once for reference.", "",
+          *table(["scenario", "paper value", "paper s", "refined value", "refined s", "refined/paper time",
+                  "refined maximal patterns", "kinematic LPs", "force LPs", "depth-first search LPs",
+                  "same patterns"], rows)])
+
+    # 3. the corner: one friction value, and sweeps of 21
     m = model_of("corner.yaml", [("friction", 1.2)])
     singles = sorted(timed(m, "paper", "fast")[1] for _ in range(5))
     cmd = [sys.executable, "-m", "robustness_cli", "run", str(ROOT / "scenarios/paper/corner.yaml"),
@@ -189,36 +249,53 @@ def main():
         r = measure.evaluate(contact_model.build(scenario.with_overrides(sc, [("friction", k / 10)])), "paper", "fast")
         lps += r.counts["lp_solves"]
     t_sweep = time.perf_counter() - t
+    single_lps = r.counts["lp_solves"]
+    refined_sc = scenario.with_overrides(sc, [("settings.friction_model", "refined")])
+    kinematics._MEMO.clear()
+    t = time.perf_counter()
+    refined_lps = 0
+    for k in range(21):
+        r = measure.evaluate(contact_model.build(scenario.with_overrides(refined_sc, [("friction", k / 10)])),
+                             "paper", "fast")
+        refined_lps += r.counts["lp_solves"]
+    t_refined_sweep = time.perf_counter() - t
     show(["## The corner", "",
           *table(["what", "seconds", "LP solves"],
-                 [["one friction value (1.2), evaluation, median of 5", f"{singles[2]:.3f}", r.counts["lp_solves"]],
+                 [["one friction value (1.2), evaluation, median of 5", f"{singles[2]:.3f}", single_lps],
                   ["one friction value (1.2), the whole command (process start and imports included)",
                    f"{t_cmd:.3f}", "-"],
-                  ["21 friction values 0, 0.1, ..., 2 in one process", f"{t_sweep:.3f}", lps]])])
+                  ["21 friction values 0, 0.1, ..., 2 in one process", f"{t_sweep:.3f}", lps],
+                  ["the same 21 values with the refined model, in one process", f"{t_refined_sweep:.3f}",
+                   refined_lps]])])
 
-    # 3. scaling with the number of contacts
+    # 4. scaling with the number of contacts
     rows = []
     gave_up = args.quick
-    for n in (5, 10, 15, 20, 30):
-        data = box_scenario(n)
-        sc = scenario.validate(data)
-        mm = contact_model.build(sc)
-        r, dt = timed(mm, "paper", "fast")
-        ex = None if gave_up else exhaustive_with_timeout(args.timeout, data=data)
+    for n in sorted(LAYOUTS):
+        status, value, counts, t_enum, t_search, rss = scaling_row(n)
+        ex = None if gave_up else exhaustive_with_timeout(args.timeout, data=box_scenario(n))
         if ex is None:
             # a larger scenario's exhaustive search takes longer still: not attempted
             ex_cells = ["not run" if args.quick else f"> {args.timeout:.0f} s", "-", "-"]
             gave_up = True
         else:
-            ex_cells = [ex[2], f"{ex[3]:.2f}", "yes" if values_equal(ex[1], r.minimax) else "NO"]
-        rows.append([n, r.counts["maximal_patterns"], r.counts["patterns_visited"], fmt(r.minimax),
-                     r.counts["lp_solves"], f"{dt:.2f}", *ex_cells])
+            ex_cells = [ex[2], f"{ex[3]:.2f}", "yes" if ex[0] == status and values_equal(ex[1], value) else "NO"]
+        earlier_count, earlier_value = EARLIER.get(n, (None, None))
+        earlier = "-" if earlier_count is None else (
+            "yes" if earlier_count == counts["maximal_patterns"] and values_equal(earlier_value, value) else "NO")
+        rows.append([n, LAYOUTS[n][1], counts["maximal_patterns"], counts["patterns_visited"], fmt(value),
+                     counts["lp_solves"], f"{t_enum:.2f}", f"{t_search:.2f}", f"{t_enum + t_search:.2f}",
+                     f"{rss:.0f}", *ex_cells, earlier])
         print(rows[-1], flush=True)
     show(["## Scaling with the number of contacts", "",
-          "A 2 x 2 x 2 cube on a floor against one or two walls, faces sampled by 2 x 2 (plus centroid) "
-          "or 3 x 3 grids, fingers in force mode; friction 0.8 (benchmarks/scaling.py).", "",
-          *table(["contacts", "maximal patterns", "cells examined", "value", "fast LPs", "fast s",
-                  "exhaustive LPs", "exhaustive s", "same value"], rows)])
+          "A 2 x 2 x 2 cube on a floor against one or two walls, faces sampled by 2 x 2 (plus centroid), "
+          "3 x 3 or 4 x 4 grids, fingers in force mode; friction 0.8 (benchmarks/scaling.py). Each row runs "
+          "in a fresh process: the enumeration of maximal patterns, then the search (eq. 33 over them), and "
+          "the process's peak resident set (imports included). 'Earlier' compares the maximal patterns and "
+          "the value with those of the earlier enumeration (version c455213).", "",
+          *table(["contacts", "layout", "maximal patterns", "cells examined", "value", "fast LPs",
+                  "enumeration s", "search s", "fast s", "peak RSS MB", "exhaustive LPs", "exhaustive s",
+                  "same value", "same as earlier"], rows)])
 
     Path(args.out).write_text("\n".join(report) + "\n")
     print(f"written to {args.out}")

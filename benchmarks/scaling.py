@@ -27,19 +27,24 @@ def _face(name, axis, side, k, centroid=True):
     return [{"name": f"{name}{i + 1}", "position": p, "world_normal": normal} for i, p in enumerate(pts)]
 
 
+#: contacts -> (faces as (name, axis, side, grid), in words)
+LAYOUTS = {
+    5: ([("floor", 2, -1, 2)], "floor 2 x 2 + centroid"),
+    10: ([("floor", 2, -1, 2), ("wall", 0, 1, 2)], "floor, wall 2 x 2 + centroid"),
+    15: ([("floor", 2, -1, 2), ("wall", 0, 1, 2), ("side", 1, 1, 2)], "floor, two walls 2 x 2 + centroid"),
+    20: ([("floor", 2, -1, 3), ("wall", 0, 1, 2), ("side", 1, 1, 2)],
+         "floor 3 x 3, two walls 2 x 2 + centroid, 1 finger"),
+    30: ([("floor", 2, -1, 3), ("wall", 0, 1, 3), ("side", 1, 1, 3)], "floor, two walls 3 x 3, 3 fingers"),
+    40: ([("floor", 2, -1, 4), ("wall", 0, 1, 4), ("side", 1, 1, 2)],
+         "floor, wall 4 x 4, wall 2 x 2 + centroid, 3 fingers"),
+    50: ([("floor", 2, -1, 4), ("wall", 0, 1, 4), ("side", 1, 1, 4)], "floor, two walls 4 x 4, 2 fingers"),
+}
+
+
 def box_scenario(contacts: int, friction: float = 0.8) -> dict:
-    """A 2 x 2 x 2 cube of mass 1 with about ``contacts`` point contacts."""
-    layouts = {
-        5: [("floor", 2, -1, 2)],
-        10: [("floor", 2, -1, 2), ("wall", 0, 1, 2)],
-        15: [("floor", 2, -1, 2), ("wall", 0, 1, 2), ("side", 1, 1, 2)],
-        20: [("floor", 2, -1, 3), ("wall", 0, 1, 2), ("side", 1, 1, 2)],
-        30: [("floor", 2, -1, 3), ("wall", 0, 1, 3), ("side", 1, 1, 3)],
-        40: [("floor", 2, -1, 4), ("wall", 0, 1, 4), ("side", 1, 1, 2)],
-        50: [("floor", 2, -1, 4), ("wall", 0, 1, 4), ("side", 1, 1, 4)],
-    }
+    """A 2 x 2 x 2 cube of mass 1 with ``contacts`` point contacts (one of LAYOUTS)."""
     cs = []
-    for name, axis, side, k in layouts[contacts]:
+    for name, axis, side, k in LAYOUTS[contacts][0]:
         cs += _face(name, axis, side, k)
     fingers = contacts - len(cs)
     finger_spots = [([-1, 0.2, 0.5], [1, 0, 0], "force"), ([-1, -0.4, 0.3], [1, 0, 0], "force"),

@@ -180,7 +180,7 @@ def arrangements(many) -> list:
             out[i] = Cells(np.zeros((1, 0), dtype=np.int8), np.zeros((0, d)), empty, empty, np.zeros((d, 0)))
         else:
             shapes.setdefault(f.shape, []).append(i)
-    for (h, d), idx in shapes.items():
+    for idx in shapes.values():
         f = np.stack([many[i] for i in idx])
         norms = np.linalg.norm(f, axis=2)
         if np.any(norms <= RANK_TOL):
@@ -192,7 +192,7 @@ def arrangements(many) -> list:
         first, head, sign_of = parallel_classes(unit)
         position = np.take_along_axis(np.cumsum(head, axis=1) - 1, first, axis=1)
         distinct = head.sum(axis=1)
-        for hh, r in sorted(set(zip(distinct.tolist(), rank.tolist()))):
+        for hh, r in sorted(set(zip(distinct.tolist(), rank.tolist(), strict=True))):
             group = np.flatnonzero((distinct == hh) & (rank == r))
             reps = np.nonzero(head[group])[1].reshape(len(group), hh)
             basis = vt[group, :r, :]  # (m, r, d)

@@ -51,14 +51,20 @@ class SectorCodes:
         return self.codes[np.searchsorted(self.keys, bits)]
 
 
+def too_large(count: int, what: str, hint: str):
+    """Raise errors.ScenarioTooLarge: ``count`` of ``what`` passed limits.MAX_PATTERNS."""
+    raise ScenarioTooLarge(f"scenario too large for the limit: more than {limits.MAX_PATTERNS:,} {what} "
+                           f"(limits.MAX_PATTERNS; {count:,} reached); {hint}")
+
+
 def _too_large(count: int, hint: str):
-    raise ScenarioTooLarge(f"scenario too large for the limit: more than {limits.MAX_PATTERNS:,} maximal "
-                           f"virtual-sliding patterns (limits.MAX_PATTERNS, {count:,} reached); {hint}")
+    too_large(count, "maximal virtual-sliding patterns", hint)
 
 
 def _packed(mask) -> np.ndarray:
     """Boolean rows (n, m) as one void key per row."""
     b = np.packbits(mask, axis=1)
+    b = np.concatenate([b, np.zeros((len(b), 1), dtype=np.uint8)], axis=1)  # (a key for no columns too)
     return np.ascontiguousarray(b).view(np.dtype((np.void, b.shape[1]))).reshape(-1)
 
 
@@ -108,7 +114,6 @@ def paper_maximal(normals, lines, freed, code_of, hint: str):
     of B's normals), so only those are kept.
     """
     e, dim = normals.shape
-    p = lines.shape[0]
     n_scale = np.maximum(np.linalg.norm(normals, axis=1), tolerances.ZERO_LENGTH)
     line_scale = np.maximum(np.linalg.norm(lines, axis=2), tolerances.ZERO_LENGTH)  # (p, E)
     found = _Patterns(e, hint)
@@ -248,7 +253,7 @@ def _flat_cells(g, on, slide, cut, code_of):
         first, head, sign_of = arrangements.parallel_classes(unit)
         position = np.take_along_axis(np.cumsum(head, axis=1) - 1, first, axis=1)  # its class, 0..h'-1
         distinct = head.sum(axis=1)
-        for hh, r in sorted(set(zip(distinct.tolist(), rank[live].tolist()))):
+        for hh, r in sorted(set(zip(distinct.tolist(), rank[live].tolist(), strict=True))):
             group = np.flatnonzero((distinct == hh) & (rank[live] == r))
             for part in np.array_split(group, -(-len(group) // 256)):
                 flats = live[part]

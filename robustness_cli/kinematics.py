@@ -269,9 +269,17 @@ def enumerate_patterns(model: ContactModel, use_caches: bool = True) -> Enumerat
     out = Enumeration([], [])
     pattern = [0] * m
 
+    hint = _size_hint(model)
+
+    def held():  # the patterns kept so far are bounded (limits.MAX_PATTERNS)
+        count = len(out.feasible) + len(out.infeasible)
+        if count > limits.MAX_PATTERNS:
+            flats.too_large(count, "feasible and pruned virtual-sliding patterns of the depth-first search", hint)
+
     def dfs(depth, witness):
         if depth == len(eligible):
             out.feasible.append(tuple(pattern))
+            held()
             return
         k = eligible[depth]
         for code in range(1, len(model.sectors) + 1):
@@ -285,12 +293,14 @@ def enumerate_patterns(model: ContactModel, use_caches: bool = True) -> Enumerat
             if use_caches and vs.conflict_known(vs.mask(pattern), k):
                 out.decided_by_conflict += 1
                 out.infeasible.append((tuple(pattern), depth + 1))
+                held()
                 continue
             ok, w = vs.solve(pattern)
             if ok:
                 dfs(depth + 1, w)
             else:
                 out.infeasible.append((tuple(pattern), depth + 1))
+                held()
         pattern[k] = 0
         dfs(depth + 1, witness)
 
