@@ -31,7 +31,8 @@ def free_normals(forms, theta_cols, rows_per_contact: int):
         if not len(cols):
             continue
         block = forms[rows_per_contact * i: rows_per_contact * (i + 1)][:, cols]
-        if np.abs(block[1:]).max(initial=0.0) <= RANK_TOL * np.abs(block[0]).max():
+        along_normal = np.abs(block[0]).max()
+        if along_normal > tolerances.ZERO_LENGTH and np.abs(block[1:]).max(initial=0.0) <= RANK_TOL * along_normal:
             forms[rows_per_contact * i] = 0.0
             keep[cols] = False
             freed[i] = True
@@ -127,8 +128,12 @@ def paper_maximal(normals, lines, freed, code_of, hint: str):
             g = np.einsum("ed,fdk->fek", normals, q)
             on = np.einsum("ped,fdk->fpek", lines, q)
             slide = z & (np.einsum("fpek,fpek->fpe", on, on) > (RANK_TOL * line_scale) ** 2).all(axis=1)
-            cut, kids = _children(g, on, z, slide, normals, line_scale, below=q.shape[2] > 1)
-            children.append((kids[0], kids[1] + start, kids[2]))
+            if q.shape[2] > 1:
+                cut, kids = _children(g, on, z, slide, normals, line_scale)
+                children.append((kids[0], kids[1] + start, kids[2]))
+            else:  # a line: no flat below it has a sliding contact, and no normal splits its half-lines
+                cut = np.zeros(z.shape, dtype=bool)
+                children.append((np.zeros((0, e), dtype=bool), np.zeros(0, dtype=np.intp), np.zeros((0, 1))))
             codes, flat_of, seen = _flat_cells(g, on, slide, cut, code_of)
             visited += seen
             # flats are ordered as in the unreduced forms: a freed normal counts as vanishing
@@ -147,11 +152,9 @@ def paper_maximal(normals, lines, freed, code_of, hint: str):
     return found.ordered(), visited
 
 
-def _children(g, on, z, slide, normals, line_scale, below=True):
+def _children(g, on, z, slide, normals, line_scale):
     """The flats one dimension lower (one per hyperplane cut by the normals not vanishing here)
     that are L_B of their own sliding contacts, and the contacts that may join a cell here.
-    Without ``below`` (lines: their children are the origin, where no line survives) only the
-    latter.
 
     Returns (cut (F, E), (vanishing masks, parent, unit normal in the flat's coordinates))."""
     f, e, d = g.shape
@@ -169,16 +172,22 @@ def _children(g, on, z, slide, normals, line_scale, below=True):
     if not len(cf):
         return cut, none
     # one child H per hyperplane; its members are the contacts whose normals vanish on H
-    mc, me = np.nonzero(outside[cf] & (first[cf] == cj[:, None]))
+    child_of = np.full((f, e), -1, dtype=np.intp)
+    child_of[cf, cj] = np.arange(len(cf))
+    fo, me = np.nonzero(outside)
+    mc = child_of[fo, first[fo, me]]
     uh = u[cf, cj]
-    alive = _alive_on(on[cf[mc], :, me, :], uh[mc], line_scale[:, me].T)
-    cut[cf[mc[alive]], me[alive]] = True  # a member whose lines survive on H may join a cell
+    # a member whose lines survive on its hyperplane may join a cell here
+    res = on - np.einsum("fpek,fek->fpe", on, u)[..., None] * u[:, None]
+    own = (np.einsum("fpek,fpek->fpe", res, res) > (RANK_TOL * line_scale) ** 2).all(axis=1)  # (F, E)
+    alive = own[fo, me]
+    cut[fo[alive], me[alive]] = True
     gained = np.zeros((len(cf), e), dtype=bool)
     gained[mc[alive], me[alive]] = True
     members = np.zeros((len(cf), e), dtype=bool)
     members[mc, me] = True
     cand = np.flatnonzero(gained.any(axis=1))  # else H is not the flat of its sliding contacts
-    if not len(cand) or not below:
+    if not len(cand):
         return cut, none
     zc = z[cf[cand]] | members[cand]
     _, once = np.unique(_packed(zc), return_index=True)

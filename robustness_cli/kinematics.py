@@ -377,13 +377,15 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
     lines = np.stack([forms[rs * eligible + 1 + k].reshape(-1, dim) for k in range(p)])  # (p, contacts, dim)
     code_of = flats.SectorCodes(model.sectors)
     hint = _size_hint(model)
-    if model.non_penetration:
+    if not len(eligible):  # every contact in actual sliding: the empty pattern, realised at rest
+        codes, visited = np.zeros((1, 0), dtype=np.int16), 1
+    elif model.non_penetration:
         codes, visited = flats.nonpenetrating_maximal(forms[::rs], eligible, lines, code_of, hint)
     else:
         codes, visited = flats.paper_maximal(normals, lines, freed[eligible], code_of, hint)
-    patterns = np.zeros((len(codes), model.size), dtype=int)
-    patterns[:, eligible] = codes
-    maximal = list(map(tuple, patterns.tolist()))
+    patterns = np.zeros((model.size, len(codes)), dtype=np.int16)  # contact by contact
+    patterns[eligible] = codes.T
+    maximal = list(zip(*patterns.tolist(), strict=True)) if model.size else [()] * len(codes)
     return Enumeration(list(maximal), maximal, [], visited, 0)
 
 

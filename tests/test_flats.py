@@ -186,3 +186,12 @@ def test_the_limit_is_an_input_error_of_the_api(monkeypatch):
     monkeypatch.setattr(limits, "MAX_PATTERNS", 10 ** 6)
     kinematics._MEMO.clear()
     assert evaluate(load_paper("corner")).status == "ok"
+
+
+@pytest.mark.parametrize("non_penetration", [False, True])
+def test_no_contact_may_slide(non_penetration):
+    """Every contact in actual sliding: the one pattern is no virtual sliding."""
+    m = model_of(load_paper("push-one-finger", [("contacts.finger.sliding", [0, 0, 1]),
+                                                ("settings.non_penetration", non_penetration)]))
+    fast, _ = _same_as_search(m)
+    assert fast.maximal == [(0,) * m.size]
