@@ -20,11 +20,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import limits
+
 #: relative size below which a singular value or a form's value counts as zero
 RANK_TOL = 1e-9
-
-#: candidate rays (arrangement times (r - 1)-subset of its forms) handled in one array
-BLOCK = 1 << 16
 
 
 @dataclass(frozen=True, eq=False)
@@ -288,7 +287,7 @@ def essential_cells(g) -> CellBatch:
     if r == 2:
         return _sectors(g)
     combos = _combos(h, r - 1)
-    step = max(1, BLOCK // len(combos))
+    step = max(1, limits.BLOCK_RAYS // len(combos))
     if step < n:
         parts = [essential_cells(g[i: i + step]) for i in range(0, n, step)]
         return _concat(parts, [min(step, n - i) for i in range(0, n, step)], h, r)

@@ -7,7 +7,8 @@
 #: has about 300,000 maximal patterns.
 MAX_PATTERNS = 1_000_000
 
-#: Flats or faces handled in one array, and candidate cells examined at once: the memory of the
-#: enumeration's working arrays, apart from the patterns it keeps.
+#: Flats or faces handled in one array, and candidate rays of arrangements (arrangement times
+#: subset of its forms) made at once: the memory of the enumeration's working arrays, apart from
+#: the patterns it keeps.
 BLOCK_FLATS = 1024
-BLOCK_CELLS = 1 << 18
+BLOCK_RAYS = 1 << 16
