@@ -34,3 +34,8 @@ class OutputError(Exception):
 
     def __str__(self) -> str:
         return f"{self.path}: cannot write: {self.reason}"
+
+
+class ScenarioTooLarge(InputError):
+    """A scenario whose patterns exceed limits.MAX_PATTERNS: reported like bad input (exit 2),
+    with the limit and the settings that lower the count."""

@@ -8,7 +8,7 @@ VALUE_ATOL = 1e-7
 VALUE_RTOL = 1e-7
 
 #: Relative size below which a singular value or a linear form's value counts as zero (the rank
-#: and sign tests of the velocity arrangements, arrangements.py and kinematics.py).
+#: and sign tests of the velocity arrangements, arrangements.py and flats.py).
 RANK_TOL = 1e-9
 
 #: A vector shorter than this is treated as zero (normals, tangents, sliding directions).

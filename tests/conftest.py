@@ -104,7 +104,7 @@ HEAVY = {
     "a Dask cluster": [f"test_sweep_dask.py::{t}" for t in DASK],  # 45 s: one LocalCluster, two workers
     "corner turned, enumeration": [f"{FLATS}[corner-overrides1]"],
     "tumbling, independent check": ["test_kinematics.py::test_feasible_set_matches_an_independent_check[tumbling]"],
-    "refined models, three frictions": [f"{NEVER_EXCEED}[settings0]", f"{NEVER_EXCEED}[settings2]"],
+    "refined models, three frictions": [f"{NEVER_EXCEED}[settings0]"],
     "tumbling exhaustive at 20": [f"{LIMIT}[exhaustive-tumbling]",
                                   "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[tumbling",
                                   "test_search.py::test_direction_values_bound_the_exhaustive_ones",
@@ -112,8 +112,9 @@ HEAVY = {
                                   "test_paper.py::test_tumbling_fast_equals_exhaustive[20]"],  # 25 s
     "tumbling exhaustive at 4": ["test_paper.py::test_tumbling_fast_equals_exhaustive[4]"],  # 25 s
     "tumbling exhaustive at 34": ["test_paper.py::test_tumbling_fast_equals_exhaustive[34]"],  # 25 s
-    **{f"refined corner at {rot} deg": [f"test_friction_models.py::test_refined_corner_is_finite[{rot}]"]
-       for rot in (5, 10, 20, 45)},  # 18 s each
+    "refined corner, depth-first search": ["test_flats.py::test_refined_corner_equals_the_search"],  # 20 s
+    "corner, 3 sectors, depth-first search":
+        ["test_flats.py::test_maximal_patterns_equal_the_search_on_the_corner[overrides3]"],  # 18 s
     "push-stationary exhaustive": [f"{LIMIT}[exhaustive-push-stationary]",
                                    "test_measure.py::test_counts_and_rows",
                                    "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[push-stationary",
@@ -126,9 +127,7 @@ HEAVY = {
     "small scenarios, fast and exhaustive": ["test_search.py::test_fast_equals_exhaustive_on_small_scenarios",
                                              f"{MODELS}[settings2]"],
     "the command line's exhaustive search": ["test_cli.py::test_json_and_csv_files"],
-    "pushing, refined model": ["test_friction_models.py::test_pushing_examples_keep_the_papers_values_with_the_refined",
-                               "test_friction_models.py::test_non_penetration_only_removes_patterns"],
-    "refined corner, four bases": ["test_friction_models.py::test_refined_corner_is_nearly_independent"],
+    "non-penetration, depth-first search": ["test_friction_models.py::test_non_penetration_only_removes_patterns"],
 }
 
 

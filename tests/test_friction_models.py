@@ -52,7 +52,7 @@ def test_fast_equals_exhaustive_for_each_model(settings):
 @pytest.mark.parametrize("settings", [pytest.param({"sliding_sectors": 6, "tangent_rotation_deg": 10},
                                                    marks=pytest.mark.slow),
                                       {"non_penetration": True},
-                                      pytest.param({"friction_model": "refined"}, marks=pytest.mark.slow)])
+                                      {"friction_model": "refined"}])
 def test_refined_models_never_exceed_the_earlier_measure(settings):
     for friction in (0.3, 0.9, 1.6):
         sc = _small(settings, friction)
@@ -70,7 +70,6 @@ def test_non_penetration_only_removes_patterns():
     assert b < a
 
 
-@pytest.mark.slow
 def test_pushing_examples_keep_the_papers_values_with_the_refined_model():
     for name, value in (("push-stationary", 2.94), ("push-one-finger", 0.0), ("push-two-fingers", 0.88)):
         r = evaluate(load_paper(name, [("settings.friction_model", "refined")]))
@@ -87,13 +86,11 @@ def refined_corner(rotation):
     return paper_result("corner", None, None, REFINED_CORNER + (("settings.tangent_rotation_deg", rotation),))
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("rotation", ROTATIONS)
 def test_refined_corner_is_finite(rotation):
     assert refined_corner(rotation).status == "ok"
 
 
-@pytest.mark.slow
 def test_refined_corner_is_nearly_independent_of_the_basis():
     values = []
     for rot in ROTATIONS:
