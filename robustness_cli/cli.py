@@ -50,6 +50,21 @@ def overrides_from(values, file=None):
         raise
 
 
+def certify_options(on: bool, gap, budget):
+    """(gap, budget) of --certify, defaults filled in, or None without it; InputError when --gap or
+    --certify-budget come without --certify or are out of range."""
+    from . import certify
+
+    if not on:
+        if gap is not None or budget is not None:
+            raise InputError(f"{'--gap' if gap is not None else '--certify-budget'} is an option of --certify")
+        return None
+    gap = certify.DEFAULT_GAP if gap is None else gap
+    budget = certify.DEFAULT_BUDGET if budget is None else budget
+    certify.check_options(gap, budget)
+    return gap, budget
+
+
 class _Group(click.Group):
     """Reports bad input in one line with exit status 2, solver failures and outputs that could
     not be written with status 1. A broken pipe on standard output (``| head``) ends quietly, 0."""
@@ -109,41 +124,57 @@ set_option = click.option("--set", "sets", multiple=True, metavar="PATH=VALUE",
 @click.option("--refine", "refine_on", is_flag=True,
               help="Also search the sphere around the most critical directions for a lower value.")
 @click.option("--refine-budget", type=int, default=300, show_default=True,
-              help="Direction evaluations the --refine search may use.")
-@click.option("--refine-seed", type=int, default=0, show_default=True, help="Seed of the --refine search.")
+              help="Exact direction evaluations the --refine search may use.")
+@click.option("--certify", "certify_on", is_flag=True,
+              help="Also bracket the minimum over every direction: a proven lower bound and an attained upper one.")
+@click.option("--gap", type=float, default=None, metavar="FRACTION",
+              help="With --certify: stop when (upper - lower) / upper is at most this (default 0.01).")
+@click.option("--certify-budget", type=int, default=None, metavar="CELLS",
+              help="With --certify: the most spherical cells it may examine (default 20,000,000).")
 def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, angles, refine_on,
-        refine_budget, refine_seed):
+        refine_budget, certify_on, gap, certify_budget):
     """Evaluate one SCENARIO file."""
-    from . import refine, sensitivity
+    from . import certify, refine, sensitivity
 
     files.check_outputs([("--json", json_path), ("--csv", csv_path)])
-    sc = api.load_scenario(scenario, overrides_from(sets, scenario))
-    if exhaustive:
-        search = "exhaustive"
     try:
         angles = sensitivity.parse_angles(angles) if angles is not None else None
         refine.check_options(refine_budget)
+        bracket_options = certify_options(certify_on, gap, certify_budget)
     except InputError as exc:
         exc.file = scenario
         raise
+    sc = api.load_scenario(scenario, overrides_from(sets, scenario))
+    if exhaustive:
+        search = "exhaustive"
     result = api.evaluate(sc, method, search)
+    check = sensitivity.unbounded_check(sc, result)
     sens = sensitivity.basis_sensitivity(sc, angles, method, search, known=result) if angles else None
-    refined = refine.refine(result, refine_budget, seed=refine_seed) if refine_on else None
+    refined = refine.refine(result, refine_budget) if refine_on else None
+    bracket = certify.certify(result, *bracket_options) if bracket_options else None
     to_stdout = files.is_stdout(json_path) or files.is_stdout(csv_path)
     if json_path is not None:
         doc = output.to_json(result, sc)
+        if check is not None:
+            doc["unbounded_check"] = output.unbounded_json(check)
         if refined is not None:
             doc["refined"] = refine.to_json(refined)
+        if bracket is not None:
+            doc["certified"] = output.certified_json(bracket)
         if sens is not None:
             doc["basis_sensitivity"] = sensitivity.to_json(sens)
         output.write_text(json_path, output.dumps(doc))
     if csv_path is not None:
         output.write_text(csv_path, output.to_csv(result))
     if not quiet:
-        print_out(output.summary(result, sc) + (refine.summary(refined) if refined else "")
+        print_out(output.summary(result, sc) + (output.unbounded_summary(check) if check else "")
+                  + (refine.summary(refined) if refined else "")
+                  + (output.certified_summary(bracket) if bracket else "")
                   + (sensitivity.summary(sens) if sens else ""), err=to_stdout)
-    elif sens is not None and sens.warning:
-        click.echo(f"warning: {sens.warning}", err=True)
+    else:
+        for warning in ([sens.warning] if sens is not None and sens.warning else []) + \
+                ([check.warning] if check is not None and check.warning else []):
+            click.echo(f"warning: {warning}", err=True)
 
 
 @main.command()
@@ -161,10 +192,16 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
 @click.option("-j", "--jobs", type=click.IntRange(min=0), default=1, show_default=True,
               help="Processes (0: one per CPU); values do not depend on it.")
 @click.option("--shard", metavar="K/N", help="Compute only every N-th point, starting at the K-th.")
+@click.option("--certify", "certify_on", is_flag=True,
+              help="Also bracket the minimum over every direction at each point: lower and upper columns.")
+@click.option("--gap", type=float, default=None, metavar="FRACTION", help="With --certify: the gap to reach (0.01).")
+@click.option("--certify-budget", type=int, default=None, metavar="CELLS",
+              help="With --certify: the most cells per point (20,000,000).")
 @click.option("--scheduler", metavar="ADDRESS",
               help="Evaluate the points on the workers of this Dask scheduler (needs the dask extra).")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary line.")
-def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, scheduler, quiet):
+def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, certify_on, gap, certify_budget,
+          scheduler, quiet):
     """Evaluate SCENARIO over a grid of parameter values into a tidy CSV."""
     import os
 
@@ -176,7 +213,8 @@ def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, sche
     try:  # the grid, the methods and the shard are of this scenario: name its file
         axes = [sweep_mod.parse_axis(s) for s in sets]
         plan = sweep_mod.make_plan(sc, axes, sweep_mod.parse_methods(methods), search,
-                                   sweep_mod.parse_shard(shard) if shard else (1, 1))
+                                   sweep_mod.parse_shard(shard) if shard else (1, 1),
+                                   certify=certify_options(certify_on, gap, certify_budget))
         if scheduler is not None and jobs != 1:
             raise InputError("--jobs and --scheduler: give one of them (the cluster's workers are the processes)")
         client = sweep_dask.connect(scheduler)[0] if scheduler is not None else None

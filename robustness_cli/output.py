@@ -227,3 +227,67 @@ def summary(result: Result, scenario=None) -> str:
                  f"{c.get('force_lp_solves', 0)} force)")
     lines.append(f"  time        {result.seconds:.3f} s")
     return "\n".join(lines) + "\n"
+
+
+def certified_json(c) -> dict:
+    """The bracket of the minimum over every direction (certify.Certified) as strict JSON: lower
+    is null when not certifiable; infinite bounds are the strings "inf" and "-inf"."""
+    return {
+        "lower": None if c.lower is None else number(c.lower),
+        "upper": number(c.upper),
+        "gap": None if c.gap is None else number(c.gap),
+        "target_gap": c.target_gap,
+        "status": c.status,
+        "note": c.note,
+        "direction": _vec(c.direction),
+        "disturbance": _vec(c.disturbance),
+        "pattern_words": c.pattern_words,
+        "cells": c.cells,
+        "budget": c.budget,
+        "patterns": c.patterns,
+        "lp_solves": c.lp_solves,
+        "seconds": round(c.seconds, 6),
+    }
+
+
+def certified_summary(c) -> str:
+    """Two lines (three with a note) for the terminal, after the run's summary."""
+    if c.lower is None:
+        bracket = f"z* <= {fmt(c.upper)}, no proven lower bound"
+    else:
+        bracket = f"{fmt(c.lower)} <= z* <= {fmt(c.upper)}"
+    gap = "" if c.gap is None else f", gap {100 * c.gap:.2f}%"
+    lines = [f"  certified   {bracket}  ({c.status}{gap}, target {100 * c.target_gap:g}%)"]
+    if c.direction is not None:
+        where = f"the minimum over every direction; attained along l = ({', '.join(f'{x:.3g}' for x in c.direction)})"
+        lines.append(f"              {where}")
+    lines.append(f"              {c.cells} cells, {c.patterns} patterns' facets, {c.lp_solves} LP solves, "
+                 f"{c.seconds:.2f} s")
+    if c.note:
+        lines.append(f"              {c.note}")
+    return "\n".join(lines) + "\n"
+
+
+def unbounded_json(check) -> dict:
+    """sensitivity.UnboundedCheck as strict JSON."""
+    other = None
+    if check.non_penetration_status is not None:
+        v = check.non_penetration_value
+        other = {"status": check.non_penetration_status, "minimax": number(v),
+                 "robustness": number(v) if check.non_penetration_status == "ok" else None}
+    return {"unbounded_directions": list(check.directions), "directions_count": check.total,
+            "non_penetration": other, "warning": check.warning}
+
+
+def unbounded_summary(check) -> str:
+    """Why the value may be unbounded, for the terminal."""
+    n, total = len(check.directions), check.total
+    text = f"  unbounded   in {n} of {total} directions"
+    if check.non_penetration_status is None:
+        text += " (settings.non_penetration is already true)\n"
+    else:
+        text += (f"; with settings.non_penetration: true, {fmt(check.non_penetration_value)} "
+                 f"({check.non_penetration_status})\n")
+    if check.warning:
+        text += f"  warning: {check.warning}\n"
+    return text

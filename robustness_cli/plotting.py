@@ -1,4 +1,6 @@
-"""Plots of sweep CSVs: robustness against the swept parameter, one line per method.
+"""Plots of sweep CSVs: robustness against the swept parameter, one line per method; with the
+lower and upper columns of ``sweep --certify``, the bracket of the minimum over every direction
+as a band beside the line.
 
 Several CSVs (for example the paper's model and a refined one) can share one figure: one line
 per file and method, each labelled by its file's label.
@@ -65,8 +67,16 @@ def _import_pyplot():
     return plt
 
 
+def _number(text):
+    """A CSV cell as a number: "inf", a float, or None when empty or absent."""
+    if text is None or text == "":
+        return None
+    return math.inf if text == "inf" else float(text)
+
+
 def series(path, x=None):
-    """Read a sweep CSV into (x column, {label: [(x, value, status), ...]}), in x order.
+    """Read a sweep CSV into (x column, {label: [(x, value, status, method, (lower, upper)), ...]}),
+    in x order; lower and upper are the --certify bracket (None without it).
 
     One series per method and per combination of the other varying parameters.
     """
@@ -87,8 +97,9 @@ def series(path, x=None):
         except ValueError:
             raise InputError(f"column {x!r} holds {r[x]!r}, not a number", str(path), None, r["row"] + 2) from None
         label = r["method"] + "".join(f", {p}={r[p]}" for p in others)
-        value = math.inf if r["robustness"] == "inf" else (float(r["robustness"]) if r["robustness"] else None)
-        out.setdefault(label, []).append((xv, value, r["status"], r["method"]))
+        value = _number(r["robustness"])
+        bracket = (_number(r.get("lower")), _number(r.get("upper")))  # with --certify; None without
+        out.setdefault(label, []).append((xv, value, r["status"], r["method"], bracket))
     for pts in out.values():
         pts.sort(key=lambda p: p[0])
     if not rows:
@@ -121,7 +132,7 @@ def combined(csv_paths, x=None, labels=None):
         xcol = xcol or xcol_here
         for name, pts in data.items():
             key = name if label is None else f"{label}: {name}"
-            out[key] = [(xv, v, st, m, label) for xv, v, st, m in pts]
+            out[key] = [(xv, v, st, m, label, b) for xv, v, st, m, b in pts]
     return xcol, out
 
 
@@ -132,11 +143,11 @@ def plot(csv_path, out_path, x=None, title=None, dpi=150, labels=None) -> dict:
     plt = _import_pyplot()
     files = list(dict.fromkeys(pts[0][4] for pts in data.values()))
     fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
-    finite = [v for pts in data.values() for _, v, s, _, _ in pts if s == "ok" and v is not None]
+    finite = [v for pts in data.values() for _, v, s, _, _, _ in pts if s == "ok" and v is not None]
     top = max(finite) if finite else 1.0
     top = top * 1.18 if top > 0 else 1.0
     bottom = min(0.0, min(finite)) if finite else 0.0
-    n_unbounded = n_other = 0
+    n_unbounded = n_other = n_bands = 0
     for i, (label, pts) in enumerate(data.items()):
         method, file_label = pts[0][3], pts[0][4]
         color, marker, ls = STYLES.get(method, (f"C{i + 2}", "o", "-"))
@@ -151,6 +162,14 @@ def plot(csv_path, out_path, x=None, title=None, dpi=150, labels=None) -> dict:
         xs = [p[0] for p in pts]
         ys = [p[1] if p[2] == "ok" else math.nan for p in pts]
         ax.plot(xs, ys, color=color, marker=marker, markersize=4, linestyle=ls, label=name)
+        band = [(p[0], p[5][0], p[5][1]) for p in pts if p[5][0] is not None and p[5][1] is not None
+                and math.isfinite(p[5][1])]
+        if band:  # the minimum over every direction lies in it (--certify)
+            n_bands += 1
+            bx, lo, hi = (list(v) for v in zip(*band, strict=True))
+            ax.fill_between(bx, lo, hi, color=color, alpha=0.25, linewidth=0,
+                            label=f"{name}: minimum over every direction (certified bracket)")
+            ax.plot(bx, lo, color=color, linewidth=0.8, linestyle=":")
         ux = [p[0] for p in pts if p[2] == "unbounded"]
         if ux:
             n_unbounded += len(ux)
@@ -174,7 +193,7 @@ def plot(csv_path, out_path, x=None, title=None, dpi=150, labels=None) -> dict:
     ax.legend(fontsize=8, loc="best")
     save_figure(fig, out_path, dpi)
     plt.close(fig)
-    return {"x": xcol, "series": len(data), "unbounded": n_unbounded, "other": n_other}
+    return {"x": xcol, "series": len(data), "unbounded": n_unbounded, "other": n_other, "bands": n_bands}
 
 
 def save_figure(fig, out_path, dpi):

@@ -1,17 +1,13 @@
-"""A local search on the 6-D unit sphere below the direction set's minimum of eq. (33).
+"""Between the directions of eq. (35): the upper side of the bracket of certify.py alone.
 
-The directions of eq. (35) sample the sphere, so their minimum is an upper bound on the
-minimum over every direction. :func:`refine` starts from the lowest-valued directions of a
-result and searches around them for directions with a lower value of
-
-    f(l) = max over patterns of LP (34) along R^(-1/2) l,   |l| = 1,
-
-by a derivative-free pattern search: from the current point, steps of angle h along the +-
-vectors of a random orthonormal basis of the sphere's tangent space; a step is kept when it
-lowers the best value found; h halves after a round without improvement. Every evaluation is
-capped at the best value (it stops as soon as one pattern reaches it). The search is
-deterministic for a given seed and bounded by ``budget`` evaluations. It never changes the
-result it starts from: the refined value is reported beside it.
+The directions of eq. (35) sample the sphere, so their minimum is an upper bound on the minimum
+over every direction. :func:`refine` starts from the lowest-valued directions of a result and
+descends on the facets of the patterns met there (certify.upper_bound): where several patterns
+tie, toward the min-norm point of their active facet gauges, every end point evaluated exactly
+(max over patterns of LP 34). So the refined value is attained along a concrete direction and
+never exceeds the direction set's; it proves nothing about the other directions, which
+``--certify`` does. Deterministic, and bounded by ``budget`` exact evaluations. It never changes
+the result it starts from: the refined value is reported beside it.
 """
 
 from __future__ import annotations
@@ -22,20 +18,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import output
+from . import certify, output
 from .errors import InputError
-from .measure import PatternSearch, Result, force_lp
-from .patterns import describe
+from .measure import Result
 from .tolerances import value_slack
 
 INF = math.inf
 DEFAULT_BUDGET = 300
 DEFAULT_STARTS = 3
-INITIAL_STEP = 0.3  # radians; the directions of eq. (35) are 48 to 66 degrees apart
-MIN_STEP = 1e-3
 
 
-@dataclass
+@dataclass(frozen=True)
 class Refined:
     value: float  # the refined minimum (<= the direction set's); +inf or -inf possible
     direction: np.ndarray  # unit 6-vector l where it is attained
@@ -43,10 +36,9 @@ class Refined:
     original: float  # the direction set's value (result.minimax)
     original_direction: int | None  # its critical direction
     starts: tuple  # direction indices the search started from
-    evaluations: int  # directions evaluated (each a max over patterns of LP 34)
+    evaluations: int  # directions evaluated exactly (each a max over patterns of LP 34)
     lp_solves: int
     budget: int
-    seed: int
     pattern_words: str | None  # the limiting pattern at the refined direction, when it improved
     seconds: float
     note: str = ""
@@ -54,53 +46,6 @@ class Refined:
     @property
     def improved(self) -> bool:
         return self.value < self.original
-
-
-class _Paper:
-    """f(l) for the paper's measure: PatternSearch over the maximal patterns."""
-
-    def __init__(self, model):
-        self.search = PatternSearch(model)
-        self.start_solves = self.search.lp_solves
-
-    def __call__(self, l, cap):
-        found = self.search.along(l, cap)
-        return found.value, found.reached, found.pattern
-
-    def words(self, j):
-        return None if j is None else describe(self.search.model, self.search.patterns[j])
-
-    @property
-    def lp_solves(self):
-        return self.search.lp_solves - self.start_solves
-
-
-class _Relaxed:
-    """f(l) for the earlier measure of reference [10]: one LP with every cone whole."""
-
-    def __init__(self, model):
-        self.model = model
-        self.lp = force_lp(model)
-        self.lp.set_pattern(None)
-
-    def __call__(self, l, cap):
-        self.lp.set_direction(np.linalg.solve(self.model.scaling_factor, l))
-        sol = self.lp.solve("LP (34) without static-friction constraints, a refined direction", cap)
-        return sol.value, sol.capped, None
-
-    def words(self, j):
-        return "every contact keeps its whole friction cone"
-
-    @property
-    def lp_solves(self):
-        return self.lp.solves
-
-
-def _tangent_basis(x, rng):
-    """An orthonormal basis (5, 6) of the tangent space of the sphere at unit x, randomly turned."""
-    m = np.column_stack([x, rng.standard_normal((6, 5))])
-    q, _ = np.linalg.qr(m)
-    return q[:, 1:].T
 
 
 def check_options(budget=DEFAULT_BUDGET, starts=DEFAULT_STARTS) -> None:
@@ -111,94 +56,36 @@ def check_options(budget=DEFAULT_BUDGET, starts=DEFAULT_STARTS) -> None:
         raise InputError(f"the number of refine starts must be a whole number of at least 1, got {starts!r}")
 
 
-def refine(result: Result, budget: int = DEFAULT_BUDGET, starts: int = DEFAULT_STARTS, seed: int = 0,
-           initial_step: float = INITIAL_STEP) -> Refined:
-    """Search around the ``starts`` lowest-valued directions of ``result`` for a lower value."""
+def refine(result: Result, budget: int = DEFAULT_BUDGET, starts: int = DEFAULT_STARTS) -> Refined:
+    """Search below the direction set's value from the ``starts`` lowest directions of ``result``."""
     check_options(budget, starts)
     t0 = time.perf_counter()
     model = result.model
     dirs = np.asarray(model.directions, dtype=float)
-    best = float(result.minimax)
+    original = float(result.minimax)
     crit = result.critical_direction
-    best_l = dirs[crit].copy() if crit is not None else (dirs[0].copy() if len(dirs) else np.eye(6)[0])
     order = [int(i) for i in np.lexsort((np.arange(len(dirs)), np.asarray(result.direction_values)))]
-    if crit is not None:  # the critical direction first (ties in value are broken by index otherwise)
+    if crit is not None:
         order = [crit] + [i for i in order if i != crit]
     chosen = tuple(order[:starts])
+    l0 = dirs[crit] if crit is not None else dirs[0]
 
-    def done(ev=None, words=None, note=""):
-        dist = None
-        if math.isfinite(best):
-            dist = best * np.linalg.solve(model.scaling_factor, best_l)
-        return Refined(best, best_l, dist, float(result.minimax), crit, chosen,
-                       ev.count if ev else 0, ev.f.lp_solves if ev else 0, budget, seed, words,
+    def done(value=original, l=l0, words=None, evaluations=0, lp_solves=0, note=""):
+        l = np.asarray(l, dtype=float) / np.linalg.norm(l)
+        dist = value * np.linalg.solve(model.scaling_factor, l) if math.isfinite(value) else None
+        return Refined(value, l, dist, original, crit, chosen, evaluations, lp_solves, budget, words,
                        time.perf_counter() - t0, note)
 
-    if best == -INF:
+    if original == -INF:
         return done(note="the value is -inf: no direction can be lower")
     if result.status == "no-equilibrium":
         return done(note="no pattern holds the object even without a disturbance: nothing to refine")
-    if best <= value_slack(0.0) and result.status == "ok":
+    if original <= value_slack(0.0) and result.status == "ok":
         return done(note="the value is 0 and an equilibrium exists: no direction is lower than 0")
-    if result.method == "paper":
-        f = _Paper(model)
-    elif result.method == "no-static-friction":
-        f = _Relaxed(model)
-    else:
-        raise InputError(f"--refine does not support the method {result.method!r}")
-    ev = _Counter(f, budget)
-    rng = np.random.default_rng(seed)
-    state = {"best": best, "l": best_l, "j": None}
-
-    def local(x, h, stop_at):
-        """Pattern search from unit x with first step h; keeps improvements in ``state``."""
-        improved_any = False
-        ahead = None  # the direction of the last successful step, carried along the geodesic
-        while h >= MIN_STEP and ev.count < stop_at:
-            basis = _tangent_basis(x, rng)
-            candidates = np.concatenate([basis, -basis])
-            if ahead is not None:
-                candidates = np.vstack([ahead, candidates])
-            ahead = None
-            for u in candidates:
-                if ev.count >= stop_at:
-                    break
-                y = math.cos(h) * x + math.sin(h) * u
-                y /= np.linalg.norm(y)
-                value, reached, j = ev(y, state["best"])
-                if not reached and value < state["best"] - value_slack(state["best"]):
-                    state.update(best=value, l=y, j=j)
-                    ahead = -math.sin(h) * x + math.cos(h) * u
-                    ahead /= np.linalg.norm(ahead)
-                    x, improved_any = y, True
-                    break
-            if ahead is None:
-                h /= 2
-        return improved_any
-
-    for k, s in enumerate(chosen):
-        share = (budget - ev.count) // (len(chosen) - k)
-        local(dirs[s] / np.linalg.norm(dirs[s]), initial_step, ev.count + share)
-    # what is left of the budget: restarts from the best point with smaller first steps
-    h = initial_step / 2
-    while ev.count < budget and h >= MIN_STEP:
-        if not local(state["l"], h, budget):
-            h /= 4
-    best, best_l, best_j = state["best"], state["l"], state["j"]
-    words = f.words(best_j) if best < result.minimax else None
-    return done(ev, words)
-
-
-class _Counter:
-    """Counts evaluations of f and refuses to go past the budget."""
-
-    def __init__(self, f, budget):
-        self.f, self.budget, self.count = f, budget, 0
-
-    def __call__(self, l, cap):
-        assert self.count < self.budget
-        self.count += 1
-        return self.f(l, cap)
+    value, l, words, evaluations, lp_solves = certify.upper_bound(result, budget, starts)
+    if not value < original or l is None:
+        return done(evaluations=evaluations, lp_solves=lp_solves)
+    return done(value, l, words, evaluations, lp_solves)
 
 
 def to_json(ref: Refined) -> dict:
@@ -216,7 +103,6 @@ def to_json(ref: Refined) -> dict:
         "evaluations": ref.evaluations,
         "lp_solves": ref.lp_solves,
         "budget": ref.budget,
-        "seed": ref.seed,
         "seconds": round(ref.seconds, 6),
         "note": ref.note,
     }

@@ -38,6 +38,7 @@ FORMAT = "robustness-cli/sweep-1"
 RESULT_COLUMNS = ("method", "robustness", "status", "critical_direction", "critical_vector", "pattern",
                   "lp_solves", "seconds", "note")
 META_COLUMNS = ("scenario", "sweep_id", "rows_total")
+CERTIFY_COLUMNS = ("lower", "upper", "certified")  # with --certify: the bracket and its status
 ORPHAN_POLL_SECONDS = 0.2  # how often a --jobs worker checks that its parent is alive
 INVALID_POINT = "invalid point: "  # the note of a row whose point the scenario's validation refuses
 
@@ -127,6 +128,7 @@ class Plan:
     methods: tuple
     search: str
     shard: tuple = (1, 1)
+    certify: tuple | None = None  # (gap, budget): bracket the minimum over every direction too
 
     @property
     def points(self) -> int:
@@ -141,7 +143,8 @@ class Plan:
 
     @property
     def header(self) -> list:
-        return ["row", "point", *[a.path for a in self.axes], *RESULT_COLUMNS, *META_COLUMNS]
+        extra = CERTIFY_COLUMNS if self.certify is not None else ()
+        return ["row", "point", *[a.path for a in self.axes], *RESULT_COLUMNS, *extra, *META_COLUMNS]
 
     @functools.cached_property
     def sweep_id(self) -> str:
@@ -150,6 +153,8 @@ class Plan:
                  "overrides": [[k, v] for k, v in self.scenario.overrides],
                  "axes": [[a.path, list(a.values)] for a in self.axes],
                  "methods": list(self.methods), "search": self.search}
+        if self.certify is not None:
+            ident["certify"] = list(self.certify)
         text = json.dumps(ident, sort_keys=True, default=str, allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -186,7 +191,7 @@ class Plan:
                 yield Task(point * m + j, point, values, method)
 
 
-def make_plan(scenario, axes=(), methods=(), search=None, shard=(1, 1), check=True) -> Plan:
+def make_plan(scenario, axes=(), methods=(), search=None, shard=(1, 1), check=True, certify=None) -> Plan:
     """Combine the scenario's ``sweep:`` block with extra axes (same path: replaced) and methods.
 
     With ``check``, the first grid point's scenario is validated now, so a bad value there (and
@@ -206,7 +211,8 @@ def make_plan(scenario, axes=(), methods=(), search=None, shard=(1, 1), check=Tr
     search = search or scenario.settings.search
     if search not in SEARCHES:
         raise InputError(f"--search: expected one of {', '.join(SEARCHES)}, got {search!r}", scenario.path)
-    plan = Plan(scenario, tuple(merged.values()), methods, search, tuple(shard))
+    plan = Plan(scenario, tuple(merged.values()), methods, search, tuple(shard),
+                None if certify is None else tuple(certify))
     if plan.points > MAX_POINTS:
         raise InputError(f"the grid has {plan.points} points (at most {MAX_POINTS})", scenario.path)
     if check:
@@ -258,6 +264,11 @@ def compute(plan: Plan, task: Task) -> dict:
             "pattern": res.pattern_words if res.critical_direction is not None else None,
             "lp_solves": int(res.counts.get("lp_solves", 0)), "seconds": round(res.seconds, 6),
             "note": "" if res.status != "no-equilibrium" else f"eq. (33) gives {output.fmt(res.minimax)}"})
+        if plan.certify is not None:
+            from .certify import certify
+
+            bracket = certify(res, *plan.certify)
+            rec.update({"lower": bracket.lower, "upper": bracket.upper, "certified": bracket.status})
     rec.update({"scenario": plan.scenario.name, "sweep_id": plan.sweep_id, "rows_total": plan.rows_total})
     return rec
 

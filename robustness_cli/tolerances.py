@@ -111,3 +111,36 @@ ON_SURFACE = 1e-6
 
 #: A rotation matrix given in a pose may differ from orthonormal by this (max |R^T R - I|).
 ROTATION_ORTHONORMAL = 1e-6
+
+#: Facets of a pattern's resisted set (resisted.py). A facet counts for a direction l when
+#: u_f . l exceeds FACET_PRODUCT; its normal is dropped below FACET_NORMAL (it constrains only the
+#: homogenising coordinates), and an offset within FACET_OFFSET (relative to |Q_known|) is 0.
+#: Facets whose rounded (u_f, b_f) agree to FACET_MERGE are one. Generators of rank below
+#: FACET_RANK do not span; a hull facet with |offset| below FACET_THROUGH_ORIGIN passes through
+#: the origin; every generator must lie within FACET_VALID on the inner side of every facet; a
+#: cone is pointed when some unit c has c . g above POINTED for every unit generator g; points
+#: within CLIP_SLACK of a sign line lie on it when a pyramid is cut by the sign constraints.
+FACET_PRODUCT = 1e-14
+FACET_NORMAL = 1e-12
+FACET_OFFSET = 1e-10
+FACET_MERGE = 1e-11
+FACET_RANK = 1e-9
+FACET_THROUGH_ORIGIN = 1e-9
+FACET_VALID = 1e-9
+POINTED = 1e-9
+CLIP_SLACK = 1e-12
+
+#: The bracket of the minimum over every direction (certify.py). NNLS_ITERATIONS bounds one
+#: least-distance problem; every lower bound gives up BOUND_SAFETY (relative) for rounding. Two
+#: unit directions that agree to SAME_DIRECTION are one vertex of the cells. A cell is cut where a
+#: pattern's domain ends only on an edge whose squared length is at least CUT_EDGE_RATIO of the
+#: longest edge's, farther than CUT_FRACTION of it from both ends, and while |det V| / L^5 (L its
+#: longest edge) is above CUT_SHAPE; else its longest edge is bisected, so that cells keep their shape.
+NNLS_ITERATIONS = 400
+BOUND_SAFETY = 1e-9
+#: The rounding of |A^T u| in a joint bound is at most BOUND_ROUNDING times the sum of u (unit rows).
+BOUND_ROUNDING = 1e-14
+SAME_DIRECTION = 1e-12
+CUT_FRACTION = 0.1
+CUT_EDGE_RATIO = 0.25
+CUT_SHAPE = 1e-6

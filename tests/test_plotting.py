@@ -41,7 +41,7 @@ def test_plot_writes_a_png(tmp_path):
     out = tmp_path / "fig" / "corner.png"
     info = plotting.plot(fake_sweep(tmp_path / "s.csv"), out, title="corner")
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert info == {"x": "friction", "series": 2, "unbounded": 1, "other": 0}
+    assert info == {"x": "friction", "series": 2, "unbounded": 1, "other": 0, "bands": 0}
 
 
 def test_axis_labels_carry_units():

@@ -1,4 +1,4 @@
-"""--refine: a local search on the sphere below the direction set's value, never above it."""
+"""--refine: the upper side of the bracket alone: below the direction set's value, never above it."""
 
 from __future__ import annotations
 
@@ -25,9 +25,9 @@ def test_refined_is_lower_and_attained():
     assert ref.pattern_words.startswith("virtual sliding")
 
 
-def test_deterministic_for_a_seed():
+def test_deterministic():
     res = paper_result("push-stationary")
-    a, b = refine.refine(res, budget=60, seed=3), refine.refine(res, budget=60, seed=3)
+    a, b = refine.refine(res, budget=60), refine.refine(res, budget=60)
     assert a.value == b.value and np.array_equal(a.direction, b.direction)
     assert (a.evaluations, a.lp_solves) == (b.evaluations, b.lp_solves)
     assert a.value <= res.minimax
