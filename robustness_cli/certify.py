@@ -526,7 +526,8 @@ class _Bracket:
             self.exact(l)
         if not self.pool.ids:
             reasons = sorted(set(self.pool.rejected.values()))
-            return self._finish(None, "not-certifiable", "no pattern met can enter the lower bound: " + "; ".join(reasons))
+            return self._finish(None, "not-certifiable",
+                                "no pattern met can enter the lower bound: " + "; ".join(reasons))
         self.polish(self.upper_l)
         self.weakest_facets()
         mesh = self.mesh = _Mesh(self.pool, dirs)

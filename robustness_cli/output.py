@@ -261,7 +261,8 @@ def certified_summary(c) -> str:
     if c.direction is not None:
         where = f"the minimum over every direction; attained along l = ({', '.join(f'{x:.3g}' for x in c.direction)})"
         lines.append(f"              {where}")
-    lines.append(f"              {c.cells} cells, {c.patterns} patterns' facets, {c.lp_solves} LP solves, "
+    lines.append(f"              {c.cells} cells, the facets of {c.patterns} pattern{'s' if c.patterns != 1 else ''}, "
+                 f"{c.lp_solves} LP solves, "
                  f"{c.seconds:.2f} s")
     if c.note:
         lines.append(f"              {c.note}")

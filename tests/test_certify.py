@@ -1,0 +1,206 @@
+"""--certify: a proven lower bound and an attained upper bound on the minimum over every direction."""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+from conftest import box_on_floor, evaluate, floor_face, invoke, load_paper, paper_path, paper_result, strict_json
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial import ConvexHull
+
+import robustness_cli
+from robustness_cli import certify, refine, with_overrides
+from robustness_cli.measure import PatternSearch
+
+QUICK = [("push-two-fingers", ()), ("push-one-finger", ()), ("corner", (("friction", 1.5),)),
+         ("tumbling", (("object.pose.angle_deg", 8),))]
+
+
+@functools.cache
+def bracket(name, overrides=(), method=None):
+    res = paper_result(name, method, None, overrides)
+    return res, certify.certify(res)
+
+
+@pytest.mark.parametrize("name,overrides", QUICK, ids=[q[0] + "".join(f"-{v}" for _, v in q[1]) for q in QUICK])
+def test_paper_scenarios_close_and_contain_the_76_direction_value(name, overrides):
+    res, c = bracket(name, overrides)
+    assert c.status == "closed" and c.gap <= 0.01 + 1e-12
+    assert c.lower <= c.upper <= res.minimax + 1e-9  # upper is at most the direction set's value
+    assert np.linalg.norm(c.direction) == pytest.approx(1.0)
+    # the upper bound is attained along its direction: LP (34) there (by the exhaustive search
+    # where its depth-first enumeration is quick)
+    sc = with_overrides(res.scenario, [("settings.directions", [c.direction.tolist()])])
+    there = robustness_cli.evaluate(sc, search="fast" if name == "corner" else "exhaustive")
+    assert there.minimax == pytest.approx(c.upper, rel=1e-7, abs=1e-9)
+    if np.isfinite(c.upper):
+        assert c.disturbance == pytest.approx(c.upper * np.linalg.solve(res.model.scaling_factor, c.direction))
+
+
+def test_a_zero_value_with_an_equilibrium_is_certified_at_once():
+    _, c = bracket("push-one-finger")
+    assert c.lower == c.upper == 0.0 and c.cells == 0 and "no direction is lower" in c.note
+
+
+@pytest.mark.parametrize("name,overrides", [("push-two-fingers", ()), ("corner", (("friction", 1.5),)),
+                                            ("tumbling", (("object.pose.angle_deg", 8),))])
+def test_random_directions_never_go_below_the_lower_bound(name, overrides):
+    res, c = bracket(name, overrides)
+    search = PatternSearch(res.model)
+
+    @settings(max_examples=40, deadline=None, derandomize=True)
+    @given(st.lists(st.floats(-1, 1), min_size=6, max_size=6).filter(lambda v: np.linalg.norm(v) > 1e-3))
+    def check(v):
+        l = np.asarray(v) / np.linalg.norm(v)
+        assert search.along(l).value >= c.lower * (1 - 1e-9) - 1e-12
+
+    check()
+
+
+def test_refined_values_are_never_below_the_lower_bound():
+    for name, overrides in (("push-two-fingers", ()), ("corner", (("friction", 1.5),))):
+        res, c = bracket(name, overrides)
+        ref = refine.refine(res, budget=60)
+        assert c.lower * (1 - 1e-9) <= ref.value <= res.minimax
+
+
+# --- the earlier measure: one convex set, whose nearest facet is the exact minimum ----------------
+
+def nearest_facet(model) -> float:
+    """The minimum over every direction of the earlier measure, independently of certify.py: the
+    facets of the 6-D cone of contact wrenches (qhull on every contact's pyramid edges and the
+    origin), and the R-norm distance from the zero disturbance to the nearest facet of
+    D = -Q_known - cone: min over facets of (n . Q) / |U^-T n|."""
+    gens = []
+    for i in range(model.size):
+        for e in model.edges[i]:
+            w = np.concatenate([e, np.cross(model.lever[i], e)])
+            gens.append(w / np.linalg.norm(w))
+    hull = ConvexHull(np.vstack([np.zeros(6), gens]))
+    n = hull.equations[np.abs(hull.equations[:, 6]) < 1e-9, :6]  # n . w <= 0 on the cone
+    if not len(n):
+        return np.inf
+    offsets = n @ model.q_known
+    assert offsets.min() > -1e-9  # the zero disturbance is resisted
+    return float(np.min(np.maximum(offsets, 0) / np.linalg.norm(np.linalg.solve(model.scaling_factor.T, n.T).T,
+                                                                   axis=1)))
+
+
+PYRAMIDS_OF_12 = (("settings.cone_edges", 12),)  # the qhull of the check stays quick
+
+
+@pytest.mark.parametrize("name,overrides", [("push-two-fingers", ()), ("corner", (("friction", 0.5),) + PYRAMIDS_OF_12),
+                                            ("corner", (("friction", 0.9),) + PYRAMIDS_OF_12),
+                                            ("corner", (("friction", 1.5),) + PYRAMIDS_OF_12)])
+def test_the_earlier_measure_brackets_its_nearest_facet(name, overrides):
+    res, c = bracket(name, overrides, "no-static-friction")
+    exact = nearest_facet(res.model)
+    assert c.status == "closed"
+    if np.isinf(exact):
+        assert c.lower == c.upper == np.inf
+    else:
+        assert c.lower * (1 - 1e-9) <= exact <= c.upper * (1 + 1e-9)
+
+
+@settings(max_examples=8, deadline=None, derandomize=True)
+@given(st.floats(0.2, 1.2), st.floats(0.4, 1.6), st.floats(-0.4, 0.4), st.booleans())
+def test_the_earlier_measure_brackets_its_nearest_facet_on_random_boxes(mu, width, finger_y, wall):
+    contacts = [floor_face((width / 2, 0.5, 0.5))]
+    if wall:
+        contacts.append({"name": "wall", "face": [[width / 2, 0.5, 0.5], [width / 2, -0.5, 0.5],
+                                                  [width / 2, -0.5, -0.5], [width / 2, 0.5, -0.5]],
+                         "normal": [-1, 0, 0]})
+    contacts.append({"name": "finger", "position": [-width / 2, finger_y, 0.1], "normal": [1, 0, 0],
+                     "touches": "finger"})
+    res = evaluate(box_on_floor(contacts, box=(width, 1.0, 1.0), friction=mu), "no-static-friction")
+    c = certify.certify(res)
+    exact = nearest_facet(res.model)
+    assert c.status == "closed"
+    if np.isinf(exact):
+        assert c.lower == np.inf
+    else:
+        assert c.lower * (1 - 1e-9) <= exact <= c.upper * (1 + 1e-9)
+
+
+# --- properties, budgets, statuses ------------------------------------------------------------
+
+def test_the_bracket_scales_with_gravity():
+    res, c = bracket("push-two-fingers")
+    twice = robustness_cli.evaluate(with_overrides(res.scenario, [("gravity", [0, 0, -19.6])]))
+    c2 = certify.certify(twice)
+    assert c2.lower == pytest.approx(2 * c.lower, rel=1e-6) and c2.upper == pytest.approx(2 * c.upper, rel=1e-6)
+
+
+def test_a_small_budget_stops_with_a_valid_bracket():
+    res = paper_result("corner", None, None, (("friction", 0.9),))
+    c = certify.certify(res, budget=2000)
+    assert c.status == "budget" and "budget of 2000 cells" in c.note
+    assert 0 < c.lower < c.upper <= res.minimax and c.gap > 0.01
+    assert c.cells >= 2000
+
+
+def test_no_equilibrium_is_not_certifiable():
+    data = box_on_floor([{"name": "side", "position": [0.5, 0, 0], "normal": [-1, 0, 0]}], friction=0.0)
+    res = evaluate(data)
+    assert res.status == "no-equilibrium"
+    c = certify.certify(res)
+    assert c.status == "not-certifiable" and c.lower is None and "no pattern holds" in c.note
+
+
+def test_bad_options_are_one_line_errors():
+    for args, words in ((["--certify", "--gap", "0"], "--gap"), (["--certify", "--gap", "1"], "--gap"),
+                        (["--certify", "--certify-budget", "0"], "--certify-budget"),
+                        (["--gap", "0.1"], "an option of --certify")):
+        res = invoke("run", paper_path("push-two-fingers"), *args)
+        assert res.returncode == 2
+        lines = res.stderr.strip().splitlines()
+        assert len(lines) == 1 and words in lines[0] and "push-two-fingers.yaml" in lines[0]
+
+
+def test_json_and_summary():
+    res = invoke("run", paper_path("push-two-fingers"), "--certify", "--json", "-")
+    assert res.returncode == 0, res.stderr
+    doc = strict_json(res.stdout)
+    c = doc["certified"]
+    assert doc["robustness"] == pytest.approx(0.882, abs=1e-3)  # the paper's measure is unchanged
+    assert c["status"] == "closed" and c["lower"] <= c["upper"] < doc["robustness"]
+    assert len(c["direction"]) == 6 and len(c["disturbance"]) == 6 and c["cells"] >= 384
+    assert c["pattern_words"].startswith("virtual sliding") and c["gap"] <= 0.01
+    assert "certified" in res.stderr and "<= z* <=" in res.stderr
+
+
+def test_unbounded_values_say_whether_non_penetration_changes_them():
+    sc = load_paper("corner")
+    data = dict(sc.data)
+    data["contacts"] = list(data["contacts"]) + [{"name": "extra", "position": [0, 0.5, -1],
+                                                   "world_normal": [0, 0, 1]}]
+    extra = robustness_cli.scenario_from_dict(data)
+    res = robustness_cli.evaluate(extra)
+    assert res.status == "unbounded"
+    from robustness_cli import sensitivity
+
+    check = sensitivity.unbounded_check(extra, res)
+    assert len(check.directions) == check.total == 76
+    assert check.non_penetration_status == "ok" and np.isfinite(check.non_penetration_value)
+    assert "non_penetration" in check.warning
+    assert sensitivity.unbounded_check(extra, paper_result("push-two-fingers")) is None
+
+
+def test_sweep_certify_columns_and_the_plot_band(tmp_path):
+    out = tmp_path / "s.csv"
+    res = invoke("sweep", paper_path("push-two-fingers"), "--set", "friction=0.2,0.3", "--certify", "-o", out, "-q")
+    assert res.returncode == 0, res.stderr
+    from robustness_cli import sweep
+
+    header, rows = sweep.read_table(out)
+    assert {"lower", "upper", "certified"} <= set(header)
+    for r in rows:
+        assert float(r["lower"]) <= float(r["upper"]) <= float(r["robustness"]) + 1e-9 and r["certified"] == "closed"
+    pytest.importorskip("matplotlib")
+    from robustness_cli import plotting
+
+    info = plotting.plot(str(out), str(tmp_path / "s.png"))
+    assert info["bands"] == 1
