@@ -4,11 +4,11 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: venv demo test test-fast lint bench check figures figures-refined clean
+.PHONY: venv demo test test-fast lint bench check schemas meshes figures figures-refined clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,plot,dask]'
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,plot,dask,mesh]'
 	touch $(STAMP)
 
 venv: $(STAMP)
@@ -35,6 +35,17 @@ bench: venv
 ## check: the regression suite, every paper scenario's expect: block
 check: venv
 	$(BIN)/robustness check scenarios/paper/*.yaml
+
+## schemas: the JSON Schemas of scenario files, run --json and check --json, into schemas/ (the
+## scenario files name schemas/scenario.schema.json on their first line; a test checks they are current)
+schemas: venv
+	$(BIN)/robustness schema scenario -o schemas/scenario.schema.json
+	$(BIN)/robustness schema result -o schemas/result.schema.json
+	$(BIN)/robustness schema check -o schemas/check.schema.json
+
+## meshes: the mesh files of scenarios/meshes/, from scenarios/meshes/make_meshes.py
+meshes: venv
+	$(BIN)/python scenarios/meshes/make_meshes.py
 
 ## figures: the paper's Fig. 6 and Fig. 9 curves, CSVs and PNGs in docs/ (JOBS processes)
 JOBS ?= 2

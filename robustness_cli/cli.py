@@ -287,6 +287,17 @@ def check(scenarios, json_path, junit_path, quiet):
 
 
 @main.command()
+@click.argument("name", type=click.Choice(["scenario", "result", "check"]))
+@click.option("-o", "--output", "out", default="-", metavar="PATH", show_default=True, help="Where to write it.")
+def schema(name, out):
+    """Print the JSON Schema (draft 2020-12) of scenario files, of run --json or of check --json."""
+    from . import schemas
+
+    files.check_outputs([("-o", out)])
+    output.write_text(out, schemas.text(name))
+
+
+@main.command()
 @click.argument("scenario", type=click.Path(dir_okay=False))
 @click.option("-o", "--output", "out", required=True, metavar="PNG", help="The image to write (.png, .svg, .pdf).")
 @click.option("--result", "result_path", metavar="RESULT.json",

@@ -4,6 +4,7 @@ scenario builders, and the command line in this process or in a real one."""
 from __future__ import annotations
 
 import hashlib
+import importlib
 import json
 import os
 import pickle
@@ -25,6 +26,7 @@ from robustness_cli.cli import main
 ROOT = Path(__file__).resolve().parent.parent
 PAPER = ROOT / "scenarios" / "paper"
 GEOMETRY = ROOT / "scenarios" / "geometry"
+MESHES = ROOT / "scenarios" / "meshes"
 ROBUSTNESS = Path(sys.executable).with_name("robustness")
 
 
@@ -219,6 +221,103 @@ def error_of(text, overrides=()) -> robustness_cli.InputError:
 
 
 # --------------------------------------------------------------------------------------------
+# optional extras
+
+def in_ci() -> bool:
+    return os.environ.get("CI") == "true"
+
+
+def require_extra(module: str, extra: str):
+    """The module of an optional extra: skipped with a reason when it is missing, except in CI."""
+    if in_ci():
+        return importlib.import_module(module)  # CI installs every extra: missing is a failure
+    return pytest.importorskip(module, reason=f"needs the {extra} extra: pip install 'robustness-cli[{extra}]'")
+
+
+# --------------------------------------------------------------------------------------------
+# every JSON output of a command is checked against its JSON Schema (robustness_cli/schemas.py)
+
+#: the schema of each command's --json output
+OUTPUT_SCHEMAS = {"run": "result", "check": "check"}
+_VALIDATORS: dict = {}
+#: (command, schema) of every output checked so far in this process: tests can see the check ran
+SCHEMA_CHECKED: list = []
+
+
+def schema_validator(name: str):
+    """A jsonschema validator of the schema ``name``; None when jsonschema (the test extra) is missing,
+    outside CI (where a missing test dependency is a failure)."""
+    if name not in _VALIDATORS:
+        try:
+            import jsonschema
+        except ImportError:
+            if in_ci():
+                raise
+            _VALIDATORS[name] = None
+        else:
+            from robustness_cli import schemas
+
+            _VALIDATORS[name] = jsonschema.Draft202012Validator(schemas.SCHEMAS[name]())
+    return _VALIDATORS[name]
+
+
+def schema_errors(doc, name: str) -> list:
+    """What the schema ``name`` finds wrong with ``doc``: "path: message" lines (empty when valid)."""
+    v = schema_validator(name)
+    if v is None:
+        return []
+    return [f"{'/'.join(str(p) for p in e.absolute_path) or '(top)'}: {e.message}"
+            for e in sorted(v.iter_errors(doc), key=lambda e: list(map(str, e.absolute_path)))]
+
+
+def _json_target(args, cwd):
+    """(schema name, "-" or the path of the --json output) of a run or check command, or None."""
+    args = [str(a) for a in args]
+    if not args or args[0] not in OUTPUT_SCHEMAS or "--json" not in args[:-1]:
+        return None
+    target = args[args.index("--json") + 1]
+    return OUTPUT_SCHEMAS[args[0]], target if target == "-" else (Path(target) if cwd is None else Path(cwd) / target)
+
+
+def _stamp(path):
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return st.st_ino, st.st_mtime_ns, st.st_size
+
+
+class JsonOutput:
+    """The --json output a command is about to write, checked against its schema once it has run."""
+
+    def __init__(self, args, cwd=None):
+        self.args = [str(a) for a in args]
+        self.target = _json_target(args, cwd)
+        self.before = _stamp(self.target[1]) if self.target and self.target[1] != "-" else None
+
+    def check(self, returncode: int, stdout: str) -> None:
+        """Validate it when the command succeeded (or only its check failed) and wrote it: standard
+        output, or a regular file this command wrote (not an earlier file that a failed write left)."""
+        if self.target is None or returncode not in (0, 1):
+            return
+        name, where = self.target
+        if where == "-":
+            text = stdout
+        else:
+            if not where.is_file() or where.resolve().parts[1:2] in (("proc",), ("dev",)) \
+                    or _stamp(where) == self.before:
+                return  # a descriptor or device, or an earlier file that a failed write left
+            text = where.read_text()
+        if returncode == 1 and not text.strip():
+            return
+        errors = schema_errors(strict_json(text), name)
+        assert not errors, (f"{' '.join(self.args)}: the JSON output does not match the {name} schema:\n"
+                            + "\n".join(errors[:10]))
+        if schema_validator(name) is not None:
+            SCHEMA_CHECKED.append((self.args[0], name))
+
+
+# --------------------------------------------------------------------------------------------
 # the command line
 
 @dataclass
@@ -234,6 +333,7 @@ def invoke(*args, cwd=None) -> Ran:
     """The ``robustness`` command in this process (click's CliRunner). An exception that escapes
     the command is written to stderr as a traceback, as a real process would."""
     old = os.getcwd()
+    output = JsonOutput(args, cwd)
     try:
         if cwd is not None:
             os.chdir(cwd)
@@ -243,6 +343,7 @@ def invoke(*args, cwd=None) -> Ran:
     stderr = res.stderr
     if res.exception is not None and not isinstance(res.exception, SystemExit):
         stderr += "Traceback (most recent call last):\n" + "".join(traceback.format_exception(res.exception))
+    output.check(res.exit_code, res.stdout)
     return Ran(res.exit_code, res.stdout, stderr)
 
 
@@ -251,8 +352,11 @@ def run_cli(*args, cwd=None, timeout=600) -> subprocess.CompletedProcess:
     at C level, so only a subprocess proves standard output clean; real exit statuses)."""
     exe = [str(ROBUSTNESS)] if ROBUSTNESS.exists() else [sys.executable, "-m", "robustness_cli"]
     env = dict(os.environ, PYTHONWARNINGS="ignore")
-    return subprocess.run(exe + [str(a) for a in args], capture_output=True, text=True, cwd=cwd,
+    output = JsonOutput(args, cwd)
+    proc = subprocess.run(exe + [str(a) for a in args], capture_output=True, text=True, cwd=cwd,
                           timeout=timeout, env=env)
+    output.check(proc.returncode, proc.stdout)
+    return proc
 
 
 def _no_constants(name):

@@ -230,4 +230,4 @@ def test_a_bad_override_is_named_never_a_line_of_the_file(contact):
     f = paper_path("push-two-fingers")
     line = assert_one_line_error(invoke("run", f, "--set", f"contacts.{contact}.mode=forse"),
                                  f"--set contacts.{contact}.mode=forse", "contacts[1].mode", "did you mean 'force'")
-    assert line.startswith(f"error: {f}: --set ") and f"{f}:20" not in line
+    assert line.startswith(f"error: {f}: --set ") and f"{f}:21" not in line

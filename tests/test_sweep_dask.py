@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import importlib
 import os
 import signal
 import subprocess
@@ -11,19 +10,12 @@ import sys
 import time
 
 import pytest
-from conftest import PAPER, ROBUSTNESS, invoke, load_paper, strict_json
+from conftest import PAPER, ROBUSTNESS, invoke, load_paper, require_extra, strict_json
 
 from robustness_cli import InputError, sweep, sweep_dask
 
 CORNER = PAPER / "corner.yaml"
 GRID = "friction=0:2.05:0.05"  # 42 points
-
-
-def require_extra(module: str, extra: str):
-    """The module of an optional extra: skipped with a reason when it is missing, except in CI."""
-    if os.environ.get("CI") == "true":
-        return importlib.import_module(module)  # CI installs every extra: missing is a failure
-    return pytest.importorskip(module, reason=f"needs the {extra} extra: pip install 'robustness-cli[{extra}]'")
 
 
 def corner_plan():

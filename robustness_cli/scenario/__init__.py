@@ -17,26 +17,40 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from . import fields
-from .contacts import CONTACT_KEYS, FINGER_KEYS, PLANE_KEYS, all_contacts
+from . import spec
+from .contacts import CONTACT_KEYS, CONTACTS, CONTACTS_GIVEN, FINGER_KEYS, FINGERS, PLANE_KEYS, PLANES, all_contacts
 from .data import Axis, Contact, Expectation, RigidObject, Scenario, Settings, SweepBlock
 from .document import Document, compose, key_name
-from .expect import EXPECT_KEYS, STATUSES, expectations
+from .expect import CASES, EXPECT_KEYS, STATUSES, expectations
 from .fields import choice, did_you_mean, keys, kind, number
-from .objects import OBJECT_KEYS, POLYHEDRON_KEYS, POSE_KEYS, rigid_object
+from .objects import MESH_KEYS, OBJECT, OBJECT_KEYS, POLYHEDRON_KEYS, POSE_KEYS, rigid_object
 from .overrides import apply_override, override_text, parse_override
-from .settings import DIRECTION_SETS, FRICTION_MODELS, METHODS, SEARCHES, SETTINGS_KEYS, measure_settings
-from .sweep_block import MAX_POINTS, frange, validate_block
+from .settings import DIRECTION_SETS, FRICTION_MODELS, METHODS, SEARCHES, SETTINGS, SETTINGS_KEYS, measure_settings
+from .sweep_block import MAX_POINTS, SWEEP, frange, validate_block
 
-TOP_KEYS = ("name", "description", "object", "gravity", "friction", "contacts", "settings",
-            "expect", "sweep", "environment", "fingers")
+#: The whole scenario format: the top-level keys, and through them every section (spec.py).
+SCENARIO = spec.Table("scenario", "A robustness_cli scenario: the object, its contacts and fingers, and the settings "
+                      "of Maeda and Arai's robustness measure. Units are SI.", {
+                          "name": spec.Text("the scenario's name; default the file's stem", "a name"),
+                          "description": spec.Text("one line about the scenario"),
+                          "object": spec.Section(OBJECT),
+                          "gravity": spec.Vector(3, "world frame; default [0, 0, -9.8]"),
+                          "friction": spec.Number("the default friction coefficient of every contact", minimum=0.0),
+                          "contacts": spec.Nullable(CONTACTS),
+                          "settings": spec.Nullable(spec.Section(SETTINGS)),
+                          "expect": CASES,
+                          "sweep": SWEEP,
+                          "environment": spec.Nullable(PLANES),
+                          "fingers": spec.Nullable(FINGERS),
+                      }, rules=(spec.Required("object", "expected a mapping, got nothing"), CONTACTS_GIVEN))
+TOP_KEYS = SCENARIO.keys
 
 __all__ = ["Axis", "Contact", "Document", "Expectation", "InputError", "RigidObject", "Scenario", "Settings",
            "SweepBlock", "apply_override", "choice", "compose", "did_you_mean", "frange", "key_name", "keys",
            "kind", "load", "number", "override_text", "parse", "parse_override", "validate", "validate_block",
            "with_overrides", "CONTACT_KEYS", "DIRECTION_SETS", "EXPECT_KEYS", "FINGER_KEYS", "FRICTION_MODELS",
-           "MAX_POINTS", "METHODS", "OBJECT_KEYS", "PLANE_KEYS", "POLYHEDRON_KEYS", "POSE_KEYS", "SEARCHES",
-           "SETTINGS_KEYS", "STATUSES", "TOP_KEYS"]
+           "MAX_POINTS", "MESH_KEYS", "METHODS", "OBJECT_KEYS", "PLANE_KEYS", "POLYHEDRON_KEYS", "POSE_KEYS",
+           "SCENARIO", "SEARCHES", "SETTINGS_KEYS", "STATUSES", "TOP_KEYS"]
 
 
 def validate(data, file=None, lines=None, digest="", overrides=(), overridden=None) -> Scenario:
@@ -48,14 +62,15 @@ def validate(data, file=None, lines=None, digest="", overrides=(), overridden=No
     doc = Document(data, lines, file, overridden)
     if not isinstance(data, dict):
         doc.error([], f"a scenario must be a mapping of keys, got {kind(data)}")
-    keys(doc, [], data, TOP_KEYS)
+    SCENARIO.check(doc, [], data)
+    SCENARIO.rule(doc, [], data, SCENARIO.rules[0])  # the object; CONTACTS_GIVEN in all_contacts
     obj = rigid_object(doc, data)
     gravity = np.array([0.0, 0.0, -9.8])
     if "gravity" in data:
-        gravity = fields.vector(doc, ["gravity"], data["gravity"])
+        gravity = SCENARIO.value(doc, [], data, "gravity")
     default_mu = None
     if "friction" in data:
-        default_mu = number(doc, ["friction"], data["friction"], minimum=0.0)
+        default_mu = SCENARIO.value(doc, [], data, "friction")
     contacts = all_contacts(doc, data, obj, default_mu)
     st = measure_settings(doc, data)
     expect = expectations(doc, data)
@@ -63,11 +78,9 @@ def validate(data, file=None, lines=None, digest="", overrides=(), overridden=No
     name = data.get("name")
     if name is None:
         name = Path(file).stem if file else "scenario"
-    elif not isinstance(name, str):
-        doc.error(["name"], f"expected a name, got {kind(name)}")
-    desc = data.get("description", "")
-    if not isinstance(desc, str):
-        doc.error(["description"], f"expected text, got {kind(desc)}")
+    else:
+        name = SCENARIO.value(doc, [], data, "name")
+    desc = SCENARIO.value(doc, [], data, "description", "")
     return Scenario(name, file, digest, obj, gravity, contacts, st, expect, sweep, desc,
                     tuple(overrides), copy.deepcopy(data))
 

@@ -3,21 +3,115 @@ planes the posed object touches, ``fingers:`` on its surface). Contact names are
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .. import bodies, environment, geometry, tolerances
-from . import fields
+from . import spec
 from .data import Contact
 from .document import key_name
 
-CONTACT_KEYS = ("name", "position", "face", "line", "normal", "world_normal", "touches", "mode",
-                "normal_force", "friction", "sliding", "world_sliding", "tangent", "world_tangent",
-                "jacobian")
-PLANE_KEYS = ("name", "point", "normal", "friction", "world_sliding", "world_tangent", "tolerance")
-FINGER_KEYS = ("name", "position", "mode", "normal_force", "normal", "world_normal", "friction",
-               "sliding", "world_sliding", "tangent", "world_tangent", "jacobian")
+NORMAL = spec.OneOf(("normal", "world_normal"), missing="missing normal (inward, object frame) or world_normal "
+                    "(world frame)", many="give normal or world_normal, not both")
+NORMAL_ONCE = spec.AtMostOne(("normal", "world_normal"), "give normal or world_normal, not both")
+SLIDING_ONCE = spec.AtMostOne(("sliding", "world_sliding"), "give sliding or world_sliding, not both")
+TANGENT_ONCE = spec.AtMostOne(("tangent", "world_tangent"), "give tangent or world_tangent, not both")
+FORCE_MODE = spec.When("mode", "force", "position",
+                       then=(spec.Required("normal_force", "missing: a finger in force mode needs its commanded "
+                                           "normal force"),),
+                       otherwise=(spec.Forbids(("normal_force",), "only a finger in force mode has a commanded "
+                                               "normal force"),))
+FINGER_ONLY = spec.When("touches", "finger", "environment", then=(FORCE_MODE,),
+                        otherwise=(spec.Forbids(("mode", "normal_force", "jacobian"),
+                                                "only a finger contact (touches: finger) has {key}"),))
+WHERE = spec.OneOf(("position", "face", "line"),
+                   missing="needs exactly one of position, face (a polygon) or line (two end points)",
+                   many="needs exactly one of position, face (a polygon) or line (two end points), got {given}",
+                   many_at_section=True)
+
+_FINGER_FIELDS = {
+    "mode": spec.Choice(("position", "force"), "a finger's control: position (default) or force"),
+    "normal_force": spec.Number("the commanded normal force f_com of eq. (4), force mode only", minimum=0.0),
+    "friction": spec.Number("friction coefficient; default the scenario's friction", minimum=0.0),
+    "sliding": spec.Vector(3, "actual sliding (d_i = 1): the object's velocity relative to what it touches, "
+                           "object frame, tangent", nonzero=True),
+    "world_sliding": spec.Vector(3, "sliding, world frame", nonzero=True),
+    "tangent": spec.Vector(3, "a hint for the tangent t1, object frame", nonzero=True),
+    "world_tangent": spec.Vector(3, "a hint for the tangent t1, world frame", nonzero=True),
+    "jacobian": spec.Matrix(3, None, "a finger's 3 x L_i Jacobian, object frame"),
+}
+_NORMALS = {"normal": spec.Vector(3, "inward normal (pointing into the object), object frame", nonzero=True),
+            "world_normal": spec.Vector(3, "inward normal, world frame (turned by the pose)", nonzero=True)}
+CONTACT = spec.Table("contact", "A point contact, or a face or line expanded to point contacts (Section V).", {
+    "name": spec.Name("unique; a face's points are NAME/1 ... NAME/centroid, a line's NAME/1, NAME/2, NAME/mid",
+                      "contact"),
+    "position": spec.Vector(3, "one point contact, object frame"),
+    "face": spec.Points("a polygon: point contacts at its vertices and its centroid, object frame"),
+    "line": spec.Points("two end points: point contacts there and at the midpoint, object frame"),
+    **_NORMALS,
+    "touches": spec.Choice(("environment", "finger"), "what the contact is with: environment (default) or finger"),
+    **{k: _FINGER_FIELDS[k] for k in ("mode", "normal_force", "friction", "sliding", "world_sliding", "tangent",
+                                      "world_tangent", "jacobian")},
+}, rules=(spec.Required("name", "missing (every contact needs a name)"), WHERE, NORMAL, FINGER_ONLY, SLIDING_ONCE,
+          TANGENT_ONCE))
+PLANE = spec.Table("plane", "A plane of the environment: the contacts are where the posed object touches it.", {
+    "name": spec.Name("unique; the contacts are named after it", "plane"),
+    "point": spec.Vector(3, "a point of the plane, world frame"),
+    "normal": spec.Vector(3, "the plane's normal, world frame, pointing toward the object", nonzero=True),
+    "friction": _FINGER_FIELDS["friction"],
+    "world_sliding": spec.Vector(3, "the object's velocity relative to this plane, world frame: actual sliding of "
+                                 "every contact on it", nonzero=True),
+    "world_tangent": _FINGER_FIELDS["world_tangent"],
+    "tolerance": spec.Number("a vertex this close to the plane touches it (a distance); default 1e-6 times the "
+                             "object's size", minimum=0.0),
+}, rules=(spec.Required("name", "missing (every plane needs a name)"),
+          spec.Required("point", "missing (a point of the plane, world frame)"),
+          spec.Required("normal", "missing (the plane's normal, world frame, toward the object)")))
+FINGER = spec.Table("finger", "A finger at a point of the object's surface; its normal is that of the face there.", {
+    "name": spec.Name("unique", "contact"),
+    "position": spec.Vector(3, "a point of the object's surface, object frame"),
+    "mode": _FINGER_FIELDS["mode"],
+    "normal_force": _FINGER_FIELDS["normal_force"],
+    **_NORMALS,
+    **{k: _FINGER_FIELDS[k] for k in ("friction", "sliding", "world_sliding", "tangent", "world_tangent",
+                                      "jacobian")},
+}, rules=(spec.Required("name", "missing (every contact needs a name)"),
+          spec.Required("position", "missing (a point of the object's surface, object frame)"),
+          NORMAL_ONCE, SLIDING_ONCE, TANGENT_ONCE, FORCE_MODE))
+
+CONTACTS = spec.ListOf(spec.Section(CONTACT), "contacts", "the contacts as written (beside those of environment "
+                       "and fingers)", empty_ok=True)
+PLANES = spec.ListOf(spec.Section(PLANE), "planes", "planes the posed object touches: contacts found from its shape")
+FINGERS = spec.ListOf(spec.Section(FINGER), "fingers", "fingers on the object's surface: contacts found from its shape")
+
+CONTACT_KEYS = CONTACT.keys
+PLANE_KEYS = PLANE.keys
+FINGER_KEYS = FINGER.keys
+
+
+@dataclass(frozen=True)
+class ContactsGiven:
+    """A scenario's rule: ``contacts`` is a non-empty list unless ``environment`` or ``fingers``
+    (not empty) find contacts from the shape; then ``contacts`` may be absent or empty."""
+
+    def written(self, data) -> bool:
+        """Whether the written contacts are to be read."""
+        generated = data.get("environment") is not None or data.get("fingers") is not None
+        return not generated or data.get("contacts") not in (None, [])
+
+    def check(self, doc, path, data):
+        if self.written(data):
+            CONTACTS.check(doc, list(path) + ["contacts"], data.get("contacts"))
+
+    def schema(self) -> dict:
+        given = {"not": {"type": "null"}}
+        return {"anyOf": [{"required": ["contacts"], "properties": {"contacts": {"type": "array", "minItems": 1}}},
+                          {"required": ["environment"], "properties": {"environment": given}},
+                          {"required": ["fingers"], "properties": {"fingers": given}}]}
+
+
+CONTACTS_GIVEN = ContactsGiven()
 
 
 def unique_name(doc, seen: dict, name: str, key: str, path) -> None:
@@ -27,16 +121,15 @@ def unique_name(doc, seen: dict, name: str, key: str, path) -> None:
     seen[name] = key
 
 
-def _direction(doc, path, c, key, world_key, rot, required):
-    """A vector given in the object frame (``key``) or the world frame (``world_key``)."""
-    if key in c and world_key in c:
-        doc.error(path + [world_key], f"give {key} or {world_key}, not both")
+def _direction(doc, path, c, rule, rot):
+    """A vector given in the object frame or the world frame: ``rule`` names the two keys and
+    says whether one of them is needed."""
+    key, world_key = rule.keys
+    CONTACT.rule(doc, path, c, rule)
     if key in c:
-        return fields.vector(doc, path + [key], c[key], nonzero=True)
+        return CONTACT.value(doc, path, c, key)
     if world_key in c:
-        return rot.T @ fields.vector(doc, path + [world_key], c[world_key], nonzero=True)
-    if required:
-        doc.error(path, f"missing {key} (inward, object frame) or {world_key} (world frame)")
+        return rot.T @ CONTACT.value(doc, path, c, world_key)
     return None
 
 
@@ -46,20 +139,17 @@ def contact_item(doc, path, c, rot, default_mu, item_names=None) -> list:
     ``item_names`` (name -> where) makes the item's own name unique among them too: written
     names address items (``--set contacts.NAME...``).
     """
-    fields.mapping(doc, path, c)
-    fields.keys(doc, path, c, CONTACT_KEYS)
-    name = fields.name(doc, path + ["name"], c.get("name"), "contact")
+    CONTACT.check(doc, path, c)
+    CONTACT.rule(doc, path, c, CONTACT.rules[0])
+    name = CONTACT.value(doc, path, c, "name")
     if item_names is not None:
         unique_name(doc, item_names, name, key_name(path), path + ["name"])
-    where = [k for k in ("position", "face", "line") if k in c]
-    if len(where) != 1:
-        doc.error(path, "needs exactly one of position, face (a polygon) or line (two end points)"
-                  + (f", got {', '.join(where)}" if where else ""))
-    kind = where[0]
+    CONTACT.rule(doc, path, c, WHERE)
+    kind = next(k for k in WHERE.keys if k in c)
     if kind == "position":
-        points = [(name, fields.vector(doc, path + ["position"], c["position"]))]
+        points = [(name, CONTACT.value(doc, path, c, "position"))]
     else:
-        pts = fields.points(doc, path + [kind], c[kind])
+        pts = CONTACT.value(doc, path, c, kind)
         if kind == "line":
             if len(pts) != 2:
                 doc.error(path + [kind], f"a line needs exactly 2 end points, got {len(pts)}")
@@ -71,30 +161,22 @@ def contact_item(doc, path, c, rot, default_mu, item_names=None) -> list:
                 doc.error(path + [kind], f"a face needs at least 3 vertices, got {len(pts)}")
             points = [(f"{name}/{j + 1}", p) for j, p in enumerate(pts)]
             points.append((f"{name}/centroid", geometry.polygon_centroid(pts)))
-    normal = _direction(doc, path, c, "normal", "world_normal", rot, True)
+    normal = _direction(doc, path, c, NORMAL, rot)
     normal = normal / np.linalg.norm(normal)
-    touches = fields.choice(doc, path + ["touches"], c.get("touches", "environment"), ("environment", "finger"))
+    touches = CONTACT.rule(doc, path, c, FINGER_ONLY)  # and, for a finger, its mode and normal force
     mode = None
     fcom = None
     if touches == "finger":
-        mode = fields.choice(doc, path + ["mode"], c.get("mode", "position"), ("position", "force"))
+        mode = CONTACT.value(doc, path, c, "mode", "position")
         if mode == "force":
-            if "normal_force" not in c:
-                doc.error(path + ["normal_force"], "missing: a finger in force mode needs its commanded normal force")
-            fcom = fields.number(doc, path + ["normal_force"], c["normal_force"], minimum=0.0)
-        elif "normal_force" in c:
-            doc.error(path + ["normal_force"], "only a finger in force mode has a commanded normal force")
-    else:
-        for k in ("mode", "normal_force", "jacobian"):
-            if k in c:
-                doc.error(path + [k], "only a finger contact (touches: finger) has " + k)
+            fcom = CONTACT.value(doc, path, c, "normal_force")
     if "friction" in c:
-        mu = fields.number(doc, path + ["friction"], c["friction"], minimum=0.0)
+        mu = CONTACT.value(doc, path, c, "friction")
     elif default_mu is None:
         doc.error(path + ["friction"], "missing, and the scenario has no default friction")
     else:
         mu = default_mu
-    sliding = _direction(doc, path, c, "sliding", "world_sliding", rot, False)
+    sliding = _direction(doc, path, c, SLIDING_ONCE, rot)
     if sliding is not None:
         u = sliding / np.linalg.norm(sliding)
         if abs(u @ normal) > tolerances.TANGENTIAL_SLACK:
@@ -102,7 +184,7 @@ def contact_item(doc, path, c, rot, default_mu, item_names=None) -> list:
                       f"a sliding direction must be tangent to the contact (n . u = {u @ normal:.3g})")
         sliding = u - (u @ normal) * normal
         sliding /= np.linalg.norm(sliding)
-    tangent = _direction(doc, path, c, "tangent", "world_tangent", rot, False)
+    tangent = _direction(doc, path, c, TANGENT_ONCE, rot)
     if tangent is not None:
         t = tangent - (tangent @ normal) * normal
         if np.linalg.norm(t) < tolerances.TANGENT_PARALLEL * np.linalg.norm(tangent):
@@ -110,50 +192,46 @@ def contact_item(doc, path, c, rot, default_mu, item_names=None) -> list:
                       "the tangent is parallel to the normal")
     jac = None
     if "jacobian" in c:
-        jac = fields.matrix(doc, path + ["jacobian"], c["jacobian"], 3)
+        jac = CONTACT.value(doc, path, c, "jacobian")
     return [Contact(pname, p, normal, mu, touches, mode, fcom, sliding, tangent, jac, key_name(path))
             for pname, p in points]
 
 
 def written_contacts(doc, data, rot, default_mu) -> list:
     """The items of ``contacts:``, expanded to point contacts."""
-    items = data.get("contacts")
-    if not isinstance(items, list) or not items:
-        doc.error(["contacts"], "expected a non-empty list of contacts")
+    items = CONTACTS.check(doc, ["contacts"], data.get("contacts"))
     item_names = {}
     return [c for i, item in enumerate(items)
             for c in contact_item(doc, ["contacts", i], item, rot, default_mu, item_names)]
 
 
-def _shape_items(doc, data, obj, section, what, without_shape) -> list:
+def _shape_items(doc, data, obj, section, kind, without_shape) -> list:
     """The items of a section that finds contacts from the object's shape (none when absent)."""
     items = data.get(section)
     if items is None:
         return []
-    if not isinstance(items, list) or not items:
-        doc.error([section], f"expected a non-empty list of {what}")
+    kind.check(doc, [section], items)
     if obj.body is None:
-        doc.error([section], "needs the object's shape (object.box or object.polyhedron)" + without_shape)
+        doc.error([section], "needs the object's shape (object.box, object.polyhedron or object.mesh)" + without_shape)
     return items
 
 
 def environment_contacts(doc, data, obj, default_mu) -> list:
     """(contact, path) where the posed object touches the planes of ``environment`` (Section V)."""
-    items = _shape_items(doc, data, obj, "environment", "planes", " to find contacts")
+    items = _shape_items(doc, data, obj, "environment", PLANES, " to find contacts")
     pose = environment.Pose(obj.rotation, obj.translation)
     out = []
     for i, p in enumerate(items):
         path = ["environment", i]
-        fields.mapping(doc, path, p)
-        fields.keys(doc, path, p, PLANE_KEYS)
-        name = fields.name(doc, path + ["name"], p.get("name"), "plane")
-        for k, what in (("point", "a point of the plane, world frame"),
-                        ("normal", "the plane's normal, world frame, toward the object")):
-            if k not in p:
-                doc.error(path + [k], f"missing ({what})")
-        point = fields.vector(doc, path + ["point"], p["point"])
-        normal = fields.vector(doc, path + ["normal"], p["normal"], nonzero=True)
-        tol = fields.number(doc, path + ["tolerance"], p["tolerance"], minimum=0.0) if "tolerance" in p else None
+        PLANE.check(doc, path, p)
+        name_given, point_given, normal_given = PLANE.rules
+        PLANE.rule(doc, path, p, name_given)
+        name = PLANE.value(doc, path, p, "name")
+        PLANE.rule(doc, path, p, point_given)
+        PLANE.rule(doc, path, p, normal_given)
+        point = PLANE.value(doc, path, p, "point")
+        normal = PLANE.value(doc, path, p, "normal")
+        tol = PLANE.value(doc, path, p, "tolerance") if "tolerance" in p else None
         try:
             t = environment.touch(obj.body, pose, environment.Plane(name, point, geometry.unit(normal), tol))
         except bodies.GeometryError as exc:
@@ -175,16 +253,14 @@ def environment_contacts(doc, data, obj, default_mu) -> list:
 
 def finger_contacts(doc, data, obj, default_mu) -> list:
     """(contact, path) of fingers at points of the surface; the normal is that of their face."""
-    items = _shape_items(doc, data, obj, "fingers", "fingers",
+    items = _shape_items(doc, data, obj, "fingers", FINGERS,
                          "; without one, write fingers as contacts with touches: finger")
     out = []
     for i, f in enumerate(items):
         path = ["fingers", i]
-        fields.mapping(doc, path, f)
-        fields.keys(doc, path, f, FINGER_KEYS)
-        if "position" not in f:
-            doc.error(path + ["position"], "missing (a point of the object's surface, object frame)")
-        pos = fields.vector(doc, path + ["position"], f["position"])
+        FINGER.check(doc, path, f)
+        FINGER.rule(doc, path, f, FINGER.rules[1])  # the position; the other rules through contact_item
+        pos = FINGER.value(doc, path, f, "position")
         given = "normal" in f or "world_normal" in f
         try:
             n = environment.finger_normal(obj.body, pos, need_normal=not given)
@@ -199,9 +275,8 @@ def finger_contacts(doc, data, obj, default_mu) -> list:
 
 def all_contacts(doc, data, obj, default_mu) -> tuple:
     """Written contacts, then those of ``environment`` and ``fingers``; names must be unique."""
-    generated = data.get("environment") is not None or data.get("fingers") is not None
     written = []
-    if not generated or data.get("contacts") not in (None, []):
+    if CONTACTS_GIVEN.written(data):
         written = [(c, ["contacts"]) for c in written_contacts(doc, data, obj.rotation, default_mu)]
     seen = {}
     for c, path in written:

@@ -2,13 +2,24 @@
 
 from __future__ import annotations
 
-from . import fields
+from . import spec
 from .data import Expectation
 from .document import key_name
 from .settings import METHODS
 
-EXPECT_KEYS = ("method", "set", "robustness", "tolerance", "status", "at_most", "at_least")
 STATUSES = ("ok", "unbounded", "no-equilibrium")
+CONDITION = spec.AnyOf(("robustness", "status", "at_most", "at_least"), "needs robustness, status, at_most or at_least")
+EXPECT = spec.Table("expect", "One case of robustness check: the conditions its result must meet.", {
+    "method": spec.Choice(METHODS, "the measure for this case; default the scenario's"),
+    "set": spec.Overrides("overrides for this case: dotted path -> value, as --set"),
+    "robustness": spec.Number("the expected value (status ok), within tolerance"),
+    "tolerance": spec.Number("for robustness; default 0.01", minimum=0.0),
+    "status": spec.Choice(STATUSES, "the expected status"),
+    "at_most": spec.Number("an ok value not above this"),
+    "at_least": spec.Number("a value (or unbounded) not below this"),
+}, rules=(CONDITION,))
+CASES = spec.Nullable(spec.OneOrList(spec.Section(EXPECT), "one case or a list of cases for robustness check"))
+EXPECT_KEYS = EXPECT.keys
 
 
 def expectations(doc, data) -> tuple:
@@ -19,22 +30,15 @@ def expectations(doc, data) -> tuple:
     out = []
     for i, e in enumerate(items):
         path = ["expect", i] if isinstance(raw, list) else ["expect"]
-        fields.mapping(doc, path, e)
-        fields.keys(doc, path, e, EXPECT_KEYS)
+        EXPECT.check(doc, path, e)
         kw = {"key": key_name(path)}
         if "method" in e:
-            kw["method"] = fields.choice(doc, path + ["method"], e["method"], METHODS)
+            kw["method"] = EXPECT.value(doc, path, e, "method")
         if "set" in e:
-            sets = fields.mapping(doc, path + ["set"], e["set"])
-            kw["overrides"] = tuple(sets.items())
-        for k in ("robustness", "at_most", "at_least"):
+            kw["overrides"] = tuple(EXPECT.value(doc, path, e, "set").items())
+        for k in ("robustness", "at_most", "at_least", "tolerance", "status"):
             if k in e:
-                kw[k] = fields.number(doc, path + [k], e[k])
-        if "tolerance" in e:
-            kw["tolerance"] = fields.number(doc, path + ["tolerance"], e["tolerance"], minimum=0.0)
-        if "status" in e:
-            kw["status"] = fields.choice(doc, path + ["status"], e["status"], STATUSES)
-        if not any(k in e for k in ("robustness", "status", "at_most", "at_least")):
-            doc.error(path, "needs robustness, status, at_most or at_least")
+                kw[k] = EXPECT.value(doc, path, e, k)
+        EXPECT.rule(doc, path, e, CONDITION)
         out.append(Expectation(**kw))
     return tuple(out)

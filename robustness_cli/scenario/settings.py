@@ -5,57 +5,61 @@ from __future__ import annotations
 import numpy as np
 
 from .. import tolerances
-from . import fields
+from . import fields, spec
 from .data import Settings
 
 METHODS = ("paper", "no-static-friction")
 SEARCHES = ("fast", "exhaustive")
 DIRECTION_SETS = ("paper76", "axes")
-SETTINGS_KEYS = ("cone_edges", "directions", "scaling", "method", "search", "tangent_rotation_deg",
-                 "friction_model", "sliding_sectors", "non_penetration")
 FRICTION_MODELS = {"paper": {}, "refined": {"sliding_sectors": 6, "non_penetration": True,
                                             "tangent_rotation_deg": 10.0}}
+SETTINGS = spec.Table("settings", "The settings of the measure; every key is optional.", {
+    "cone_edges": spec.Whole("s, the edges of each friction pyramid; default 36", 3),
+    "directions": spec.Either((spec.Choice(DIRECTION_SETS), spec.Matrix(None, 6)),
+                              "the disturbance directions: paper76 (the 76 of eq. 35, default), axes (the 12 of "
+                              "them), or a list of 6-vectors"),
+    "scaling": spec.Either((spec.Choice(("inertia",)), spec.Vector(6), spec.Matrix(6, 6)),
+                           "R of eq. (24): inertia (default), 6 diagonal entries or a 6 x 6 SPD matrix"),
+    "method": spec.Choice(METHODS, "paper (default) or no-static-friction (the earlier measure of reference [10])"),
+    "search": spec.Choice(SEARCHES, "fast (default) or exhaustive (Steps 1 to 4 of Section IV-B)"),
+    "tangent_rotation_deg": spec.Number("turns every contact's tangent basis about its normal, degrees"),
+    "friction_model": spec.Choice(tuple(FRICTION_MODELS), "paper (default), or refined: sliding_sectors 6, "
+                                  "non_penetration, tangent_rotation_deg 10"),
+    "sliding_sectors": spec.Whole("p, lines of virtual sliding signs per contact; 2 is the paper's", 2),
+    "non_penetration": spec.Boolean("contacts not in virtual sliding may not penetrate (eq. 28)"),
+})
+SETTINGS_KEYS = SETTINGS.keys
 
 
 def measure_settings(doc, data) -> Settings:
     path = ["settings"]
     s = data.get("settings") or {}
-    fields.mapping(doc, path, s)
-    fields.keys(doc, path, s, SETTINGS_KEYS)
+    SETTINGS.check(doc, path, s)
     kw = {}
     if "cone_edges" in s:
-        kw["cone_edges"] = fields.whole(doc, path + ["cone_edges"], s["cone_edges"], 3)
+        kw["cone_edges"] = SETTINGS.value(doc, path, s, "cone_edges")
     if "directions" in s:
-        v = s["directions"]
-        if isinstance(v, str):
-            kw["directions"] = fields.choice(doc, path + ["directions"], v, DIRECTION_SETS)
+        d = SETTINGS.value(doc, path, s, "directions")
+        if isinstance(d, str):
+            kw["directions"] = d
         else:
-            d = fields.matrix(doc, path + ["directions"], v, None, 6)
             norms = np.linalg.norm(d, axis=1)
             if np.any(norms < tolerances.ZERO_LENGTH):
                 doc.error(path + ["directions", int(np.argmin(norms))], "a direction must not be zero")
             kw["directions"] = d / norms[:, None]
     if "scaling" in s:
-        v = s["scaling"]
-        if isinstance(v, str):
-            kw["scaling"] = fields.choice(doc, path + ["scaling"], v, ("inertia",))
-        elif isinstance(v, list) and v and not isinstance(v[0], list):
-            diag = fields.vector(doc, path + ["scaling"], v, 6)
-            kw["scaling"] = fields.spd(doc, path + ["scaling"], np.diag(diag))
+        r = SETTINGS.value(doc, path, s, "scaling")
+        if isinstance(r, str):
+            kw["scaling"] = r
         else:
-            kw["scaling"] = fields.spd(doc, path + ["scaling"], fields.matrix(doc, path + ["scaling"], v, 6, 6))
-    if "method" in s:
-        kw["method"] = fields.choice(doc, path + ["method"], s["method"], METHODS)
-    if "search" in s:
-        kw["search"] = fields.choice(doc, path + ["search"], s["search"], SEARCHES)
+            kw["scaling"] = fields.spd(doc, path + ["scaling"], np.diag(r) if r.ndim == 1 else r)
+    for k in ("method", "search"):
+        if k in s:
+            kw[k] = SETTINGS.value(doc, path, s, k)
     if "friction_model" in s:
-        kw["friction_model"] = fields.choice(doc, path + ["friction_model"], s["friction_model"],
-                                             tuple(FRICTION_MODELS))
+        kw["friction_model"] = SETTINGS.value(doc, path, s, "friction_model")
         kw.update(FRICTION_MODELS[kw["friction_model"]])
-    if "tangent_rotation_deg" in s:
-        kw["tangent_rotation_deg"] = fields.number(doc, path + ["tangent_rotation_deg"], s["tangent_rotation_deg"])
-    if "sliding_sectors" in s:
-        kw["sliding_sectors"] = fields.whole(doc, path + ["sliding_sectors"], s["sliding_sectors"], 2)
-    if "non_penetration" in s:
-        kw["non_penetration"] = fields.boolean(doc, path + ["non_penetration"], s["non_penetration"])
+    for k in ("tangent_rotation_deg", "sliding_sectors", "non_penetration"):
+        if k in s:
+            kw[k] = SETTINGS.value(doc, path, s, k)
     return Settings(**kw)

@@ -12,13 +12,23 @@ from __future__ import annotations
 from decimal import Decimal, InvalidOperation
 
 from ..errors import InputError
-from . import fields
+from . import fields, spec
 from .data import Axis, SweepBlock
 from .settings import METHODS
 
 MAX_POINTS = 1_000_000
-BLOCK_KEYS = ("parameters", "methods")
-RANGE_KEYS = ("start", "stop", "step")
+RANGE = spec.Table("range", "start, start + step, ... up to stop inclusive.", {
+    "start": spec.Number(), "stop": spec.Number(), "step": spec.Number("positive")},
+    rules=tuple(spec.Required(k, "missing (a range needs start, stop and step)") for k in ("start", "stop", "step")))
+GRID = spec.Grid(RANGE, "dotted scenario path -> a range {start, stop, step} or a list of values")
+METHOD_LIST = spec.OneOrList(spec.Choice(METHODS), "a method or a list of methods: one row per point and method",
+                             nonempty=True)
+BLOCK = spec.Table("sweep", "The grid the scenario sweeps by default (robustness sweep).", {
+    "parameters": GRID, "methods": METHOD_LIST},
+    rules=(spec.Required("parameters", GRID.message),))
+SWEEP = spec.Nullable(spec.Section(BLOCK))
+BLOCK_KEYS = BLOCK.keys
+RANGE_KEYS = RANGE.keys
 
 
 def frange(start, stop, step, where="") -> tuple:
@@ -44,33 +54,30 @@ def validate_block(doc, raw, path=("sweep",)) -> SweepBlock:
     path = list(path)
     if not isinstance(raw, dict):
         doc.error(path, f"expected a mapping with parameters (and methods), got {fields.kind(raw)}")
-    fields.keys(doc, path, raw, BLOCK_KEYS)
-    params = raw.get("parameters")
-    if not isinstance(params, dict) or not params:
-        doc.error(path + ["parameters"], "expected a mapping of dotted paths to ranges "
-                  "({start, stop, step}) or lists of values")
+    BLOCK.check(doc, path, raw)
+    BLOCK.rule(doc, path, raw, BLOCK.rules[0])
+    params = BLOCK.value(doc, path, raw, "parameters")
     axes = []
-    for name, spec in params.items():
+    for name, given in params.items():
         p = path + ["parameters", name]
-        if isinstance(spec, dict):
-            fields.keys(doc, p, spec, RANGE_KEYS)
-            for k in RANGE_KEYS:
-                if k not in spec:
-                    doc.error(p + [k], "missing (a range needs start, stop and step)")
-            nums = [fields.number(doc, p + [k], spec[k]) for k in RANGE_KEYS]
+        if isinstance(given, dict):
+            RANGE.check(doc, p, given)
+            for rule in RANGE.rules:
+                RANGE.rule(doc, p, given, rule)
+            nums = [RANGE.value(doc, p, given, k) for k in RANGE_KEYS]
             try:
                 values = frange(*nums)
             except InputError as exc:
                 doc.error(p, exc.message)
-        elif isinstance(spec, list):
-            if not spec:
+        elif isinstance(given, list):
+            if not given:
                 doc.error(p, "expected at least one value")
-            for i, v in enumerate(spec):
+            for i, v in enumerate(given):
                 if isinstance(v, (dict, list)) or v is None:
                     doc.error(p + [i], f"expected a single value, got {fields.kind(v)}")
-            values = tuple(spec)
+            values = tuple(given)
         else:
-            doc.error(p, f"expected a range {{start, stop, step}} or a list of values, got {fields.kind(spec)}")
+            doc.error(p, f"expected a range {{start, stop, step}} or a list of values, got {fields.kind(given)}")
         axes.append(Axis(str(name), values))
     methods = raw.get("methods")
     if methods is None:
@@ -81,7 +88,7 @@ def validate_block(doc, raw, path=("sweep",)) -> SweepBlock:
         if not isinstance(methods, list) or not methods:
             doc.error(path + ["methods"], "expected a method or a list of methods")
         for i, m in enumerate(methods):
-            fields.choice(doc, path + ["methods", i], m, METHODS)
+            METHOD_LIST.item.check(doc, path + ["methods", i], m)
         if len(set(methods)) != len(methods):
             doc.error(path + ["methods"], "a method is named twice")
     return SweepBlock(tuple(axes), tuple(methods))

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/scenario.schema.json
 # The corner of Fig. 3 (scenarios/paper/corner.yaml) from geometry: a 2 x 2 x 2 cube on a
 # floor (z = -1) against a wall (x = +1). Each plane touches a face, and each face gives its
 # four vertices and its centroid: the same ten contacts as the hand-written file.

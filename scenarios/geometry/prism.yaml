@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/scenario.schema.json
 # A triangular prism lying on a floor on one of its rectangular faces, held by nothing: the
 # polyhedron is the convex hull of its six corners (faces are found, coplanar triangles
 # merged). Its mass properties follow from the vertices; the floor contact is the bottom face

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/scenario.schema.json
 # The tumbling of Fig. 8 (scenarios/paper/tumbling.yaml) from geometry: the 1 x 1 x 2 cuboid
 # tilted by angle_deg about its bottom edge at y = +1/2, z = -1 (the top moves toward +y).
 # Tilted, the floor touches only that edge, which gives the three contacts of the paper;

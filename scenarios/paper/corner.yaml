@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/scenario.schema.json
 # Fig. 3 and Fig. 6 of Maeda and Arai: a 2 x 2 x 2 cube at rest in a right-angled
 # corner, on a floor (z = -1) and against a wall (x = +1); ten contacts, the vertices
 # and centroids of the two touching faces. The paper reports that the earlier measure

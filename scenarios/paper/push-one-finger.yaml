@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/scenario.schema.json
 # Fig. 7(b) of Maeda and Arai: the box of Fig. 7(a) pushed toward -x by one
 # position-controlled finger at (1, 0, 0); the box slides on the floor.
 # The paper reports robustness 0: an infinitesimal disturbance changes the motion.

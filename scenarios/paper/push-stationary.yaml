@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/scenario.schema.json
 # Fig. 7(a) of Maeda and Arai: a 2 x 2 x 1 box at rest on a plane, no fingers.
 # The paper reports robustness 2.94 (= 1 x 9.8 x 0.3, the force that slides the box).
 name: push-stationary

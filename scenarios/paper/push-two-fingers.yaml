@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/scenario.schema.json
 # Fig. 7(c) of Maeda and Arai: the sliding box pushed toward -x by two
 # position-controlled fingers at (1, +-0.3, 0), a "stable push".
 # The paper reports robustness 0.88.

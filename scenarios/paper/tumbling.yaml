@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/scenario.schema.json
 # Fig. 8 and Fig. 9 of Maeda and Arai: a 1 x 1 x 2 cuboid tumbled about its bottom
 # edge (y = +1/2, z = -1), tilted by angle_deg so that its top moves toward +y.
 # Two fingers pinch it at (+-1/2, 0, 3/4): position mode at x = +1/2, force mode with

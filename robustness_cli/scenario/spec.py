@@ -1,0 +1,571 @@
+"""The scenario format declared once: each section's keys, what each key holds, the rules between keys.
+
+A :class:`Table` is one section (``object``, a contact, ``settings`` ...): its keys in order, a
+*kind* per key (a number, a 3-vector, a choice, a nested section ...) and *rules* between keys
+(exactly one of position, face or line; mass or density ...). The section validators check keys,
+values and rules through these objects; ``robustness_cli.schemas`` builds the JSON Schema from the
+same tables, so the two cannot drift. Every kind and rule has ``check`` (raises through the
+document, with the validator's message) and ``schema`` (its JSON Schema fragment).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from . import fields
+
+NUMBER = {"type": "number"}
+
+
+def _described(schema: dict, about: str) -> dict:
+    return {**schema, "description": about} if about else schema
+
+
+# --------------------------------------------------------------------------------------------
+# kinds: what one value holds
+
+@dataclass(frozen=True)
+class Number:
+    about: str = ""
+    minimum: float | None = None
+    strict: bool = False  # greater than the minimum, not equal to it
+
+    def check(self, doc, path, v):
+        return fields.number(doc, path, v, minimum=self.minimum, strict=self.strict)
+
+    def schema(self) -> dict:
+        out = dict(NUMBER)
+        if self.minimum is not None:
+            out["exclusiveMinimum" if self.strict else "minimum"] = self.minimum
+        return out
+
+    def fits(self, v) -> bool:
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+@dataclass(frozen=True)
+class Whole:
+    about: str = ""
+    minimum: int = 0
+
+    def check(self, doc, path, v):
+        return fields.whole(doc, path, v, self.minimum)
+
+    def schema(self) -> dict:
+        return {"type": "integer", "minimum": self.minimum}
+
+
+@dataclass(frozen=True)
+class Boolean:
+    about: str = ""
+
+    def check(self, doc, path, v):
+        return fields.boolean(doc, path, v)
+
+    def schema(self) -> dict:
+        return {"type": "boolean"}
+
+
+@dataclass(frozen=True)
+class Text:
+    """Any text; ``what`` names it in the message (``expected a name, got a number``)."""
+
+    about: str = ""
+    what: str = "text"
+
+    def check(self, doc, path, v):
+        if not isinstance(v, str):
+            doc.error(path, f"expected {self.what}, got {fields.kind(v)}")
+        return v
+
+    def schema(self) -> dict:
+        return {"type": "string"}
+
+
+@dataclass(frozen=True)
+class Name:
+    """A non-empty name of a contact, a plane ...; ``what`` is what needs it."""
+
+    about: str = ""
+    what: str = "contact"
+
+    def check(self, doc, path, v):
+        return fields.name(doc, path, v, self.what)
+
+    def schema(self) -> dict:
+        return {"type": "string", "pattern": r"\S"}
+
+
+@dataclass(frozen=True)
+class FileName:
+    """The path of a file (not empty)."""
+
+    about: str = ""
+
+    def check(self, doc, path, v):
+        if not isinstance(v, str) or not v.strip():
+            doc.error(path, f"expected the path of a file, got {fields.kind(v)}")
+        return v
+
+    def schema(self) -> dict:
+        return {"type": "string", "minLength": 1}
+
+
+@dataclass(frozen=True)
+class Choice:
+    options: tuple
+    about: str = ""
+
+    def check(self, doc, path, v):
+        return fields.choice(doc, path, v, self.options)
+
+    def schema(self) -> dict:
+        return {"enum": list(self.options)}
+
+    def fits(self, v) -> bool:
+        return isinstance(v, str)
+
+
+@dataclass(frozen=True)
+class Vector:
+    n: int = 3
+    about: str = ""
+    nonzero: bool = False
+
+    def check(self, doc, path, v):
+        return fields.vector(doc, path, v, self.n, nonzero=self.nonzero)
+
+    def schema(self) -> dict:
+        return {"type": "array", "items": NUMBER, "minItems": self.n, "maxItems": self.n}
+
+    def fits(self, v) -> bool:
+        return isinstance(v, list) and bool(v) and not isinstance(v[0], list)
+
+
+@dataclass(frozen=True)
+class Matrix:
+    rows: int | None = None
+    cols: int | None = None
+    about: str = ""
+
+    def check(self, doc, path, v):
+        return fields.matrix(doc, path, v, self.rows, self.cols)
+
+    def schema(self) -> dict:
+        row = {"type": "array", "items": NUMBER, "minItems": self.cols or 1}
+        if self.cols:
+            row["maxItems"] = self.cols
+        out = {"type": "array", "items": row, "minItems": self.rows or 1}
+        if self.rows:
+            out["maxItems"] = self.rows
+        return out
+
+    def fits(self, v) -> bool:
+        return isinstance(v, list)
+
+
+@dataclass(frozen=True)
+class Points:
+    """A list of 3-D points."""
+
+    about: str = ""
+
+    def check(self, doc, path, v):
+        return fields.points(doc, path, v)
+
+    def schema(self) -> dict:
+        return {"type": "array", "items": Vector(3).schema()}
+
+
+@dataclass(frozen=True)
+class IndexLists:
+    """A non-empty list of lists of vertex indices (a polyhedron's faces; bodies.py checks each)."""
+
+    about: str = ""
+
+    def check(self, doc, path, v):
+        if not isinstance(v, list) or not v:
+            doc.error(path, f"expected a list of faces (lists of vertex indices), got {fields.kind(v)}")
+        return v
+
+    def schema(self) -> dict:
+        return {"type": "array", "minItems": 1,
+                "items": {"type": "array", "minItems": 3, "items": {"type": "integer", "minimum": 0}}}
+
+
+@dataclass(frozen=True)
+class Either:
+    """One of several kinds, told apart by the value's shape (the first kind that ``fits`` it;
+    otherwise the last kind checks it and says what is wrong)."""
+
+    kinds: tuple
+    about: str = ""
+
+    def pick(self, v):
+        for k in self.kinds[:-1]:
+            if k.fits(v):
+                return k
+        return self.kinds[-1]
+
+    def check(self, doc, path, v):
+        return self.pick(v).check(doc, path, v)
+
+    def schema(self) -> dict:
+        return {"anyOf": [k.schema() for k in self.kinds]}
+
+
+@dataclass(frozen=True)
+class OneOrList:
+    """One item, or a list of items (``expect:`` cases, ``sweep.methods``)."""
+
+    item: object
+    about: str = ""
+    nonempty: bool = False
+
+    def items(self, v) -> list:
+        return v if isinstance(v, list) else [v]
+
+    def check(self, doc, path, v):
+        return [self.item.check(doc, list(path) + [i] if isinstance(v, list) else path, x)
+                for i, x in enumerate(self.items(v))]
+
+    def schema(self) -> dict:
+        many = {"type": "array", "items": self.item.schema()}
+        if self.nonempty:
+            many["minItems"] = 1
+        return {"anyOf": [self.item.schema(), many]}
+
+
+@dataclass(frozen=True)
+class Section:
+    """A nested section: a mapping with the keys of ``table``."""
+
+    table: Table
+    about: str = ""
+
+    def check(self, doc, path, v):
+        return self.table.check(doc, path, v)
+
+    def schema(self) -> dict:
+        return {"$ref": f"#/$defs/{self.table.name}"}
+
+    def fits(self, v) -> bool:
+        return isinstance(v, dict)
+
+
+@dataclass(frozen=True)
+class ListOf:
+    """A non-empty list of items; ``what`` names them in the message. ``empty_ok``: a rule of the
+    section says when it may be empty (the schema then leaves that to the rule)."""
+
+    item: object
+    what: str
+    about: str = ""
+    empty_ok: bool = False
+
+    def check(self, doc, path, v):
+        if not isinstance(v, list) or not v:
+            doc.error(path, f"expected a non-empty list of {self.what}")
+        return v
+
+    def schema(self) -> dict:
+        out = {"type": "array", "items": self.item.schema()}
+        if not self.empty_ok:
+            out["minItems"] = 1
+        return out
+
+    def fits(self, v) -> bool:
+        return isinstance(v, list)
+
+
+@dataclass(frozen=True)
+class Overrides:
+    """A mapping of dotted scenario paths to values (``expect: set:``)."""
+
+    about: str = ""
+
+    def check(self, doc, path, v):
+        return fields.mapping(doc, path, v)
+
+    def schema(self) -> dict:
+        return {"type": "object"}
+
+
+@dataclass(frozen=True)
+class Grid:
+    """``sweep.parameters``: dotted paths to a range (``ranges``, a table) or a list of single values."""
+
+    ranges: Table
+    about: str = ""
+    message: str = ("expected a mapping of dotted paths to ranges ({start, stop, step}) or lists of values")
+
+    def check(self, doc, path, v):
+        if not isinstance(v, dict) or not v:
+            doc.error(path, self.message)
+        return v
+
+    def schema(self) -> dict:
+        single = {"type": ["number", "string", "boolean"]}
+        return {"type": "object", "minProperties": 1,
+                "additionalProperties": {"anyOf": [Section(self.ranges).schema(),
+                                                   {"type": "array", "minItems": 1, "items": single}]}}
+
+
+@dataclass(frozen=True)
+class Nullable:
+    """A key that may also be written empty (``settings:`` with nothing after it): as if absent."""
+
+    kind: object
+
+    @property
+    def about(self) -> str:
+        return self.kind.about
+
+    def check(self, doc, path, v):
+        return self.kind.check(doc, path, v)
+
+    def schema(self) -> dict:
+        return {"anyOf": [self.kind.schema(), {"type": "null"}]}
+
+    def fits(self, v) -> bool:
+        return v is None or self.kind.fits(v)
+
+
+# --------------------------------------------------------------------------------------------
+# rules between the keys of one section
+
+def _req(*keys) -> dict:
+    return {"required": list(keys)}
+
+
+def _at(path, key):
+    return list(path) + ([key] if key is not None else [])
+
+
+@dataclass(frozen=True)
+class Required:
+    key: str
+    message: str
+
+    def check(self, doc, path, m):
+        if self.key not in m:
+            doc.error(_at(path, self.key), self.message)
+
+    def schema(self) -> dict:
+        return _req(self.key)
+
+
+@dataclass(frozen=True)
+class OneOf:
+    """Exactly one of ``keys``. ``missing`` is said at ``missing_at`` (a key, or None: the section);
+    ``many`` (``{given}``: the keys given, comma-separated) at the second key given, or at the
+    section when ``many_at_section``."""
+
+    keys: tuple
+    missing: str
+    many: str
+    missing_at: str | None = None
+    many_at_section: bool = False
+
+    def check(self, doc, path, m):
+        given = [k for k in self.keys if k in m]
+        if len(given) > 1:
+            doc.error(list(path) if self.many_at_section else _at(path, given[1]),
+                      self.many.format(given=", ".join(given)))
+        if not given:
+            doc.error(_at(path, self.missing_at), self.missing)
+
+    def schema(self) -> dict:
+        return {"oneOf": [_req(k) for k in self.keys]}
+
+
+@dataclass(frozen=True)
+class AtMostOne:
+    """At most one of ``keys``; the message (``{both}``: the keys given, joined by "and") is said
+    at the second key given."""
+
+    keys: tuple
+    message: str
+
+    def check(self, doc, path, m):
+        given = [k for k in self.keys if k in m]
+        if len(given) > 1:
+            doc.error(_at(path, given[1]), self.message.format(both=" and ".join(given)))
+
+    def schema(self) -> dict:
+        pairs = [_req(a, b) for i, a in enumerate(self.keys) for b in self.keys[i + 1:]]
+        return {"not": {"anyOf": pairs}}
+
+
+@dataclass(frozen=True)
+class AnyOf:
+    """At least one of ``keys``, said at the section."""
+
+    keys: tuple
+    message: str
+
+    def check(self, doc, path, m):
+        if not any(k in m for k in self.keys):
+            doc.error(list(path), self.message)
+
+    def schema(self) -> dict:
+        return {"anyOf": [_req(k) for k in self.keys]}
+
+
+@dataclass(frozen=True)
+class Needs:
+    """``key`` needs one of ``others`` beside it; said at ``key``."""
+
+    key: str
+    others: tuple
+    message: str
+
+    def check(self, doc, path, m):
+        if self.key in m and not any(k in m for k in self.others):
+            doc.error(_at(path, self.key), self.message)
+
+    def schema(self) -> dict:
+        return {"if": _req(self.key), "then": {"anyOf": [_req(k) for k in self.others]}}
+
+
+@dataclass(frozen=True)
+class Excludes:
+    """Beside ``key``, none of ``others``; said at the other key (``{key}`` in the message)."""
+
+    key: str
+    others: tuple
+    message: str
+
+    def check(self, doc, path, m):
+        if self.key in m:
+            for k in self.others:
+                if k in m:
+                    doc.error(_at(path, k), self.message.format(key=k))
+
+    def schema(self) -> dict:
+        return {"not": {"anyOf": [_req(self.key, k) for k in self.others]}}
+
+
+@dataclass(frozen=True)
+class Forbids:
+    """None of ``keys`` (used as a branch of :class:`When`); ``{key}`` in the message."""
+
+    keys: tuple
+    message: str
+
+    def check(self, doc, path, m):
+        for k in self.keys:
+            if k in m:
+                doc.error(_at(path, k), self.message.format(key=k))
+
+    def schema(self) -> dict:
+        return {"not": {"anyOf": [_req(k) for k in self.keys]}}
+
+
+@dataclass(frozen=True)
+class When:
+    """Rules that hold when ``key`` (a choice, ``default`` when absent) is ``value``, and others
+    otherwise. :meth:`check` checks the key's value first, with the kind its table gives it."""
+
+    key: str
+    value: str
+    default: str
+    then: tuple = ()
+    otherwise: tuple = ()
+
+    def check(self, doc, path, m, table):
+        v = table.value(doc, path, m, self.key, self.default)
+        for rule in self.then if v == self.value else self.otherwise:
+            run(rule, doc, path, m, table)
+        return v
+
+    def schema(self) -> dict:
+        test = {"properties": {self.key: {"const": self.value}}}
+        if self.default != self.value:
+            test["required"] = [self.key]
+        out = {"if": test}
+        if self.then:
+            out["then"] = {"allOf": [r.schema() for r in self.then]}
+        if self.otherwise:
+            out["else"] = {"allOf": [r.schema() for r in self.otherwise]}
+        return out
+
+
+def run(rule, doc, path, m, table):
+    """Check one rule of ``table`` on the mapping ``m`` at ``path``."""
+    return rule.check(doc, path, m, table) if isinstance(rule, When) else rule.check(doc, path, m)
+
+
+# --------------------------------------------------------------------------------------------
+# a section
+
+_MISSING = object()
+
+
+@dataclass(frozen=True, eq=False)
+class Table:
+    """One section of the format: ``fields`` maps each key, in order, to its kind."""
+
+    name: str  # the JSON Schema definition's name
+    about: str
+    fields: dict
+    rules: tuple = ()
+    extra: dict = field(default_factory=dict)  # more of the schema, for rules no Rule above says
+
+    @property
+    def keys(self) -> tuple:
+        return tuple(self.fields)
+
+    def check(self, doc, path, m) -> dict:
+        """``m`` is a mapping whose keys are all of this table (the unknown one named otherwise)."""
+        fields.mapping(doc, path, m)
+        fields.keys(doc, path, m, self.keys)
+        return m
+
+    def value(self, doc, path, m, key, default=_MISSING):
+        """The value of ``key`` in ``m``, checked by its kind (``default`` when absent, also checked)."""
+        v = m.get(key, default) if default is not _MISSING else m[key]
+        return self.fields[key].check(doc, list(path) + [key], v)
+
+    def rule(self, doc, path, m, rule):
+        """Check one of this table's rules (which must be declared in it, to be in the schema)."""
+        assert rule in self.rules or any(rule in getattr(r, "then", ()) + getattr(r, "otherwise", ())
+                                         for r in self.rules), rule
+        return run(rule, doc, path, m, self)
+
+    def schema(self) -> dict:
+        props = {k: _described(kind.schema(), kind.about) for k, kind in self.fields.items()}
+        out = {"type": "object", "description": self.about, "properties": props, "additionalProperties": False}
+        required = [r.key for r in self.rules if isinstance(r, Required)]
+        if required:
+            out["required"] = required
+        others = [r.schema() for r in self.rules if not isinstance(r, Required)]
+        if others:
+            out["allOf"] = others
+        out.update(self.extra)
+        return out
+
+
+def tables(root: Table) -> list:
+    """Every table reachable from ``root``, ``root`` first, each once."""
+    out, todo = [], [root]
+    while todo:
+        t = todo.pop(0)
+        if any(t is o for o in out):
+            continue
+        out.append(t)
+        for kind in t.fields.values():
+            todo += list(_nested(kind))
+    return out
+
+
+def _nested(kind):
+    if isinstance(kind, Section):
+        yield kind.table
+    elif isinstance(kind, Grid):
+        yield kind.ranges
+    for attr in ("kind", "item"):
+        if hasattr(kind, attr):
+            yield from _nested(getattr(kind, attr))
+    for k in getattr(kind, "kinds", ()):
+        yield from _nested(k)
