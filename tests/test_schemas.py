@@ -25,6 +25,7 @@ from conftest import (
     paper_path,
     require_extra,
     schema_errors,
+    schema_validator,
     strict_json,
 )
 from test_cli import BAD as CLI_BAD
@@ -355,7 +356,7 @@ def test_the_schema_refuses_what_the_validator_refuses(base, what, path, change,
         assert info.value.key.startswith(key_name(key)), (info.value.key, key)
     if message is not None:
         assert message in info.value.message, (message, info.value.message)
-    assert schema_errors(data, "scenario") != [], f"the schema takes it: {what}"
+    assert not schema_validator("scenario").is_valid(data), f"the schema takes it: {what}"
 
 
 #: the command line's bad inputs that only the validator can see (values, not structure)
