@@ -4,8 +4,8 @@ A :class:`Table` is one section (``object``, a contact, ``settings`` ...): its k
 *kind* per key (a number, a 3-vector, a choice, a nested section ...) and *rules* between keys
 (exactly one of position, face or line; mass or density ...). The section validators check keys,
 values and rules through these objects; ``robustness_cli.schemas`` builds the JSON Schema from the
-same tables, so the two cannot drift. Every kind and rule has ``check`` (raises through the
-document, with the validator's message) and ``schema`` (its JSON Schema fragment).
+same tables, so the two cannot drift. Kinds and rules have ``check`` (raises through the
+document, with the validator's message) and ``schema`` (their JSON Schema fragment).
 """
 
 from __future__ import annotations
@@ -38,9 +38,6 @@ class Number:
         if self.minimum is not None:
             out["exclusiveMinimum" if self.strict else "minimum"] = self.minimum
         return out
-
-    def fits(self, v) -> bool:
-        return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
 @dataclass(frozen=True)
@@ -160,9 +157,6 @@ class Matrix:
             out["maxItems"] = self.rows
         return out
 
-    def fits(self, v) -> bool:
-        return isinstance(v, list)
-
 
 @dataclass(frozen=True)
 class Points:
@@ -216,18 +210,12 @@ class Either:
 
 @dataclass(frozen=True)
 class OneOrList:
-    """One item, or a list of items (``expect:`` cases, ``sweep.methods``)."""
+    """One item, or a list of items (``expect:`` cases, ``sweep.methods``): the section checks each
+    item with ``item``."""
 
     item: object
     about: str = ""
     nonempty: bool = False
-
-    def items(self, v) -> list:
-        return v if isinstance(v, list) else [v]
-
-    def check(self, doc, path, v):
-        return [self.item.check(doc, list(path) + [i] if isinstance(v, list) else path, x)
-                for i, x in enumerate(self.items(v))]
 
     def schema(self) -> dict:
         many = {"type": "array", "items": self.item.schema()}
@@ -248,9 +236,6 @@ class Section:
 
     def schema(self) -> dict:
         return {"$ref": f"#/$defs/{self.table.name}"}
-
-    def fits(self, v) -> bool:
-        return isinstance(v, dict)
 
 
 @dataclass(frozen=True)
@@ -273,9 +258,6 @@ class ListOf:
         if not self.empty_ok:
             out["minItems"] = 1
         return out
-
-    def fits(self, v) -> bool:
-        return isinstance(v, list)
 
 
 @dataclass(frozen=True)
@@ -326,9 +308,6 @@ class Nullable:
 
     def schema(self) -> dict:
         return {"anyOf": [self.kind.schema(), {"type": "null"}]}
-
-    def fits(self, v) -> bool:
-        return v is None or self.kind.fits(v)
 
 
 # --------------------------------------------------------------------------------------------
