@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import geometry, tolerances
+from . import geometry, limits, tolerances
 
 
 class GeometryError(ValueError):
@@ -159,6 +159,10 @@ def polyhedron(vertices, faces=None) -> Polyhedron:
         raise GeometryError("expected a list of points [x, y, z]", ["vertices"])
     if len(v) < 4:
         raise GeometryError(f"a polyhedron needs at least 4 vertices, got {len(v)}", ["vertices"])
+    if len(v) > limits.MAX_VERTICES:
+        raise GeometryError(f"at most {limits.MAX_VERTICES} vertices, got {len(v)}", ["vertices"])
+    if faces is not None and len(faces) > limits.MAX_FACES:
+        raise GeometryError(f"at most {limits.MAX_FACES} faces, got {len(faces)}", ["faces"])
     scale = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
     for i in range(len(v)):
         for j in range(i):

@@ -11,13 +11,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from . import api, output
+from . import api, limits, output
 from .errors import InputError
 from .scenario import with_overrides
 from .tolerances import ABSOLUTE_SPREAD
 
 RELATIVE_SPREAD = 0.01  # values that differ by more than 1% of the largest get a warning
-MAX_ANGLES = 100
+MAX_ANGLES = limits.MAX_BASIS_ANGLES
 
 
 @dataclass(frozen=True)

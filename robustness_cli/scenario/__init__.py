@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import limits
 from ..errors import InputError
 from . import fields
 from .contacts import CONTACT_KEYS, FINGER_KEYS, PLANE_KEYS, all_contacts
@@ -52,10 +53,10 @@ def validate(data, file=None, lines=None, digest="", overrides=(), overridden=No
     obj = rigid_object(doc, data)
     gravity = np.array([0.0, 0.0, -9.8])
     if "gravity" in data:
-        gravity = fields.vector(doc, ["gravity"], data["gravity"])
+        gravity = fields.acceleration(doc, ["gravity"], data["gravity"])
     default_mu = None
     if "friction" in data:
-        default_mu = number(doc, ["friction"], data["friction"], minimum=0.0)
+        default_mu = fields.friction(doc, ["friction"], data["friction"])
     contacts = all_contacts(doc, data, obj, default_mu)
     st = measure_settings(doc, data)
     expect = expectations(doc, data)
@@ -88,15 +89,21 @@ def load(path, overrides=()) -> Scenario:
     """Read and validate a scenario file."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        with open(p, "rb") as f:  # at most one byte beyond the limit, whatever the file is
+            raw = f.read(limits.MAX_INPUT_BYTES + 1)
     except FileNotFoundError:
         raise InputError("no such file", str(path)) from None
     except IsADirectoryError:
         raise InputError("is a directory, not a scenario file", str(path)) from None
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror or exc}", str(path)) from None
+    if len(raw) > limits.MAX_INPUT_BYTES:
+        raise InputError(f"more than {limits.MAX_INPUT_BYTES} bytes: too large for a scenario", str(path))
+    try:
+        text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise InputError("not a text file (not UTF-8)", str(path)) from None
-    except OSError as exc:
-        raise InputError(f"cannot read: {exc.strerror}", str(path)) from None
+    text = text.replace("\r\n", "\n").replace("\r", "\n")  # universal newlines, as text mode reads
     return parse(text, str(path), overrides)
 
 

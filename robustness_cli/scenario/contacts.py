@@ -7,7 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .. import bodies, environment, geometry, tolerances
+from .. import bodies, environment, geometry, limits, tolerances
 from . import fields
 from .data import Contact
 from .document import key_name
@@ -57,8 +57,11 @@ def contact_item(doc, path, c, rot, default_mu, item_names=None) -> list:
                   + (f", got {', '.join(where)}" if where else ""))
     kind = where[0]
     if kind == "position":
-        points = [(name, fields.vector(doc, path + ["position"], c["position"]))]
+        points = [(name, fields.position(doc, path + ["position"], c["position"]))]
     else:
+        if kind == "face" and isinstance(c[kind], list) and len(c[kind]) + 1 > limits.MAX_CONTACTS:
+            doc.error(path + [kind], f"a face of {len(c[kind])} vertices gives {len(c[kind]) + 1} point contacts "
+                      f"(at most {limits.MAX_CONTACTS} in all)")
         pts = fields.points(doc, path + [kind], c[kind])
         if kind == "line":
             if len(pts) != 2:
@@ -81,7 +84,7 @@ def contact_item(doc, path, c, rot, default_mu, item_names=None) -> list:
         if mode == "force":
             if "normal_force" not in c:
                 doc.error(path + ["normal_force"], "missing: a finger in force mode needs its commanded normal force")
-            fcom = fields.number(doc, path + ["normal_force"], c["normal_force"], minimum=0.0)
+            fcom = fields.force(doc, path + ["normal_force"], c["normal_force"])
         elif "normal_force" in c:
             doc.error(path + ["normal_force"], "only a finger in force mode has a commanded normal force")
     else:
@@ -89,7 +92,7 @@ def contact_item(doc, path, c, rot, default_mu, item_names=None) -> list:
             if k in c:
                 doc.error(path + [k], "only a finger contact (touches: finger) has " + k)
     if "friction" in c:
-        mu = fields.number(doc, path + ["friction"], c["friction"], minimum=0.0)
+        mu = fields.friction(doc, path + ["friction"], c["friction"])
     elif default_mu is None:
         doc.error(path + ["friction"], "missing, and the scenario has no default friction")
     else:
@@ -111,6 +114,8 @@ def contact_item(doc, path, c, rot, default_mu, item_names=None) -> list:
     jac = None
     if "jacobian" in c:
         jac = fields.matrix(doc, path + ["jacobian"], c["jacobian"], 3)
+        if jac.shape[1] > limits.MAX_JOINTS:
+            doc.error(path + ["jacobian"], f"at most {limits.MAX_JOINTS} columns (joints), got {jac.shape[1]}")
     return [Contact(pname, p, normal, mu, touches, mode, fcom, sliding, tangent, jac, key_name(path))
             for pname, p in points]
 
@@ -120,9 +125,19 @@ def written_contacts(doc, data, rot, default_mu) -> list:
     items = data.get("contacts")
     if not isinstance(items, list) or not items:
         doc.error(["contacts"], "expected a non-empty list of contacts")
+    fields.at_most(doc, ["contacts"], items, limits.MAX_CONTACTS, "contacts")
     item_names = {}
-    return [c for i, item in enumerate(items)
-            for c in contact_item(doc, ["contacts", i], item, rot, default_mu, item_names)]
+    out = []
+    for i, item in enumerate(items):
+        out += contact_item(doc, ["contacts", i], item, rot, default_mu, item_names)
+        too_many(doc, ["contacts", i], len(out))
+    return out
+
+
+def too_many(doc, path, n: int) -> None:
+    """At most limits.MAX_CONTACTS point contacts, ``n`` of them so far with the item at ``path``."""
+    if n > limits.MAX_CONTACTS:
+        doc.error(path, f"{n} point contacts with this one, faces and lines expanded: at most {limits.MAX_CONTACTS}")
 
 
 def _shape_items(doc, data, obj, section, what, without_shape) -> list:
@@ -132,6 +147,7 @@ def _shape_items(doc, data, obj, section, what, without_shape) -> list:
         return []
     if not isinstance(items, list) or not items:
         doc.error([section], f"expected a non-empty list of {what}")
+    fields.at_most(doc, [section], items, limits.MAX_CONTACTS, what)
     if obj.body is None:
         doc.error([section], "needs the object's shape (object.box or object.polyhedron)" + without_shape)
     return items
@@ -151,13 +167,14 @@ def environment_contacts(doc, data, obj, default_mu) -> list:
                         ("normal", "the plane's normal, world frame, toward the object")):
             if k not in p:
                 doc.error(path + [k], f"missing ({what})")
-        point = fields.vector(doc, path + ["point"], p["point"])
+        point = fields.position(doc, path + ["point"], p["point"])
         normal = fields.vector(doc, path + ["normal"], p["normal"], nonzero=True)
-        tol = fields.number(doc, path + ["tolerance"], p["tolerance"], minimum=0.0) if "tolerance" in p else None
+        tol = fields.length(doc, path + ["tolerance"], p["tolerance"], minimum=0.0) if "tolerance" in p else None
         try:
             t = environment.touch(obj.body, pose, environment.Plane(name, point, geometry.unit(normal), tol))
         except bodies.GeometryError as exc:
             doc.error(path, exc.message)
+        too_many(doc, path, len(t.points))
         item = {"name": name, "normal": t.normal.tolist()}
         if t.feature == "face":
             item["face"] = [q.tolist() for _, q in t.points[:-1]]
@@ -184,7 +201,7 @@ def finger_contacts(doc, data, obj, default_mu) -> list:
         fields.keys(doc, path, f, FINGER_KEYS)
         if "position" not in f:
             doc.error(path + ["position"], "missing (a point of the object's surface, object frame)")
-        pos = fields.vector(doc, path + ["position"], f["position"])
+        pos = fields.position(doc, path + ["position"], f["position"])
         given = "normal" in f or "world_normal" in f
         try:
             n = environment.finger_normal(obj.body, pos, need_normal=not given)
@@ -207,6 +224,7 @@ def all_contacts(doc, data, obj, default_mu) -> tuple:
     for c, path in written:
         unique_name(doc, seen, c.name, c.key, path)
     found = environment_contacts(doc, data, obj, default_mu) + finger_contacts(doc, data, obj, default_mu)
-    for c, path in found:
+    for n, (c, path) in enumerate(found, len(written) + 1):
+        too_many(doc, path, n)
         unique_name(doc, seen, c.name, c.key, path)
     return tuple(c for c, _ in written + found)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .. import limits
 from . import fields
 from .data import Expectation
 from .document import key_name
@@ -16,6 +17,7 @@ def expectations(doc, data) -> tuple:
     if raw is None:
         return ()
     items = raw if isinstance(raw, list) else [raw]
+    fields.at_most(doc, ["expect"], items, limits.MAX_EXPECT_CASES, "cases")
     out = []
     for i, e in enumerate(items):
         path = ["expect", i] if isinstance(raw, list) else ["expect"]

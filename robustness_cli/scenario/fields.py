@@ -2,6 +2,8 @@
 
 Every validator takes the :class:`~.document.Document` and the value's path first, returns the
 value in its checked form (floats, numpy arrays) and raises InputError (``doc.error``) otherwise.
+Every number passes :func:`in_range` with the range of its kind of quantity (limits.py): one
+function per kind (:func:`length`, :func:`mass`, :func:`force`, ...) names it.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import math
 
 import numpy as np
 
-from .. import tolerances
+from .. import limits, tolerances
 
 
 def did_you_mean(word, options) -> str:
@@ -49,23 +51,83 @@ def mapping(doc, path, value) -> dict:
     return value
 
 
-def number(doc, path, v, minimum=None, strict=False) -> float:
-    """A finite number, at least (or with ``strict`` greater than) ``minimum``."""
+def number(doc, path, v, minimum=None, strict=False, quantity=limits.NUMBER) -> float:
+    """A finite number, at least (or with ``strict`` greater than) ``minimum``, in the range of
+    its kind of ``quantity`` (limits.py)."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         doc.error(path, f"expected a number, got {kind(v)}")
-    v = float(v)
+    try:
+        v = float(v)
+    except OverflowError:  # a Python int beyond float64
+        doc.error(path, f"must be {quantity.text()}, got a whole number of about {int(v.bit_length() * 0.30103)} "
+                  "digits")
     if not math.isfinite(v):
         doc.error(path, "must be a finite number")
     if minimum is not None and (v < minimum or (strict and v == minimum)):
         doc.error(path, f"must be {'greater than' if strict else 'at least'} {minimum:g}, got {v:g}")
+    in_range(doc, path, v, quantity, zero=not (strict and minimum is not None and minimum >= 0))
     return v
 
 
-def whole(doc, path, v, minimum: int) -> int:
-    """A whole number of at least ``minimum``."""
+def in_range(doc, path, v: float, quantity: limits.Range, zero: bool = True) -> float:
+    """The one range check of every number: 0, or a magnitude within its kind's range."""
+    if not quantity.holds(v):
+        doc.error(path, f"{quantity.what} must be {quantity.text(zero)}, got {v:.6g}")
+    return v
+
+
+def length(doc, path, v, minimum=None, strict=False) -> float:
+    """A length or a coordinate (limits.LENGTH)."""
+    return number(doc, path, v, minimum, strict, limits.LENGTH)
+
+
+def mass(doc, path, v) -> float:
+    """A positive mass (limits.MASS)."""
+    return number(doc, path, v, 0.0, True, limits.MASS)
+
+
+def density(doc, path, v) -> float:
+    """A positive density (limits.DENSITY)."""
+    return number(doc, path, v, 0.0, True, limits.DENSITY)
+
+
+def force(doc, path, v) -> float:
+    """A force of at least 0, such as a commanded normal force (limits.FORCE)."""
+    return number(doc, path, v, 0.0, False, limits.FORCE)
+
+
+def friction(doc, path, v) -> float:
+    """A friction coefficient of at least 0 (limits.FRICTION)."""
+    return number(doc, path, v, 0.0, False, limits.FRICTION)
+
+
+def position(doc, path, v) -> np.ndarray:
+    """A point (or a box's sides, a translation): 3 lengths."""
+    return vector(doc, path, v, quantity=limits.LENGTH)
+
+
+def acceleration(doc, path, v) -> np.ndarray:
+    """Gravity: 3 accelerations (limits.ACCELERATION)."""
+    return vector(doc, path, v, quantity=limits.ACCELERATION)
+
+
+def _count(v) -> str:
+    return str(v) if v.bit_length() < 100 else f"about 10^{int(v.bit_length() * 0.30103)}"
+
+
+def whole(doc, path, v, minimum: int, maximum: int | None = None) -> int:
+    """A whole number of at least ``minimum`` and at most ``maximum`` (a limit of limits.py)."""
     if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
         doc.error(path, f"expected a whole number of at least {minimum}, got {kind(v)}")
+    if maximum is not None and v > maximum:
+        doc.error(path, f"must be at most {maximum}, got {_count(v)}")
     return v
+
+
+def at_most(doc, path, items, maximum: int, what: str) -> None:
+    """A list of ``what`` holds at most ``maximum`` of them (a limit of limits.py)."""
+    if isinstance(items, list) and len(items) > maximum:
+        doc.error(path, f"at most {maximum} {what}, got {len(items)}")
 
 
 def boolean(doc, path, v) -> bool:
@@ -81,11 +143,11 @@ def name(doc, path, v, what: str) -> str:
     return v
 
 
-def vector(doc, path, v, n=3, nonzero=False) -> np.ndarray:
+def vector(doc, path, v, n=3, nonzero=False, quantity=limits.NUMBER) -> np.ndarray:
     if not isinstance(v, list) or len(v) != n:
         doc.error(path, f"expected a list of {n} numbers, got {kind(v)}"
                   + (f" of length {len(v)}" if isinstance(v, list) else ""))
-    out = np.array([number(doc, list(path) + [i], x) for i, x in enumerate(v)])
+    out = np.array([number(doc, list(path) + [i], x, quantity=quantity) for i, x in enumerate(v)])
     if nonzero and np.linalg.norm(out) < tolerances.ZERO_LENGTH:
         doc.error(path, "must not be the zero vector")
     return out
@@ -112,11 +174,13 @@ def choice(doc, path, v, options):
     return v
 
 
-def points(doc, path, v) -> list:
-    """A list of 3-D points."""
+def points(doc, path, v, maximum: int | None = None) -> list:
+    """A list of 3-D points (lengths), at most ``maximum`` of them."""
     if not isinstance(v, list):
         doc.error(path, f"expected a list of points, got {kind(v)}")
-    return [vector(doc, list(path) + [j], p) for j, p in enumerate(v)]
+    if maximum is not None:
+        at_most(doc, path, v, maximum, "points")
+    return [position(doc, list(path) + [j], p) for j, p in enumerate(v)]
 
 
 def spd(doc, path, r) -> np.ndarray:

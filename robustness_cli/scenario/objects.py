@@ -23,21 +23,24 @@ def rigid_object(doc, data) -> RigidObject:
         doc.error(path + ["mass"], "missing (the object's mass, or its density with box or polyhedron)")
     mass = density = None
     if "mass" in obj:
-        mass = fields.number(doc, path + ["mass"], obj["mass"], minimum=0.0, strict=True)
+        mass = fields.mass(doc, path + ["mass"], obj["mass"])
     shapes = [k for k in ("box", "polyhedron", "inertia") if k in obj]
     if len(shapes) > 1:
         doc.error(path + [shapes[1]], f"give one of box, polyhedron or inertia, not {' and '.join(shapes)}")
     if "density" in obj:
         if shapes not in (["box"], ["polyhedron"]):
             doc.error(path + ["density"], "a density needs the object's shape: box or polyhedron")
-        density = fields.number(doc, path + ["density"], obj["density"], minimum=0.0, strict=True)
+        density = fields.density(doc, path + ["density"], obj["density"])
     size = body = None
     com = np.zeros(3)
     if "box" in obj:
-        size = tuple(fields.vector(doc, path + ["box"], obj["box"]))
+        size = tuple(fields.position(doc, path + ["box"], obj["box"]))
         if min(size) <= 0:
             doc.error(path + ["box"], "box sides must be positive")
-        body = bodies.box(size)
+        try:
+            body = bodies.box(size)
+        except bodies.GeometryError as exc:  # sides too unequal for the tolerances relative to its size
+            doc.error(path + ["box"], f"the sides are too unequal: {exc.message}")
         if mass is None:
             mass = density * float(np.prod(size))
         inertia = geometry.box_inertia(size, mass)
@@ -56,7 +59,7 @@ def rigid_object(doc, data) -> RigidObject:
         doc.error(path, "needs box (its size), polyhedron (its vertices) or inertia (a 3 x 3 tensor about "
                   "the centre of mass)")
     if "center_of_mass" in obj:
-        com = fields.vector(doc, path + ["center_of_mass"], obj["center_of_mass"])
+        com = fields.position(doc, path + ["center_of_mass"], obj["center_of_mass"])
     rot, translation = pose(doc, path + ["pose"], obj.get("pose"))
     return RigidObject(mass, com, inertia, rot, size, body, translation)
 
@@ -89,8 +92,8 @@ def pose(doc, path, spec):
     else:
         axis = fields.vector(doc, path + ["axis"], spec.get("axis", [1, 0, 0]), nonzero=True)
         rot = geometry.rotation(axis, fields.number(doc, path + ["angle_deg"], spec.get("angle_deg", 0.0)))
-    about = fields.vector(doc, path + ["about"], spec["about"]) if "about" in spec else np.zeros(3)
-    shift = fields.vector(doc, path + ["translation"], spec["translation"]) if "translation" in spec else np.zeros(3)
+    about = fields.position(doc, path + ["about"], spec["about"]) if "about" in spec else np.zeros(3)
+    shift = fields.position(doc, path + ["translation"], spec["translation"]) if "translation" in spec else np.zeros(3)
     return rot, environment.Pose.about(rot, about, shift).translation
 
 

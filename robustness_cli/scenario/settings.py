@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import tolerances
+from .. import limits, tolerances
 from . import fields
 from .data import Settings
 
@@ -24,12 +24,13 @@ def measure_settings(doc, data) -> Settings:
     fields.keys(doc, path, s, SETTINGS_KEYS)
     kw = {}
     if "cone_edges" in s:
-        kw["cone_edges"] = fields.whole(doc, path + ["cone_edges"], s["cone_edges"], 3)
+        kw["cone_edges"] = fields.whole(doc, path + ["cone_edges"], s["cone_edges"], 3, limits.MAX_CONE_EDGES)
     if "directions" in s:
         v = s["directions"]
         if isinstance(v, str):
             kw["directions"] = fields.choice(doc, path + ["directions"], v, DIRECTION_SETS)
         else:
+            fields.at_most(doc, path + ["directions"], v, limits.MAX_DIRECTIONS, "directions")
             d = fields.matrix(doc, path + ["directions"], v, None, 6)
             norms = np.linalg.norm(d, axis=1)
             if np.any(norms < tolerances.ZERO_LENGTH):
@@ -55,7 +56,8 @@ def measure_settings(doc, data) -> Settings:
     if "tangent_rotation_deg" in s:
         kw["tangent_rotation_deg"] = fields.number(doc, path + ["tangent_rotation_deg"], s["tangent_rotation_deg"])
     if "sliding_sectors" in s:
-        kw["sliding_sectors"] = fields.whole(doc, path + ["sliding_sectors"], s["sliding_sectors"], 2)
+        kw["sliding_sectors"] = fields.whole(doc, path + ["sliding_sectors"], s["sliding_sectors"], 2,
+                                             limits.MAX_SLIDING_SECTORS)
     if "non_penetration" in s:
         kw["non_penetration"] = fields.boolean(doc, path + ["non_penetration"], s["non_penetration"])
     return Settings(**kw)

@@ -11,12 +11,13 @@ from __future__ import annotations
 
 from decimal import Decimal, InvalidOperation
 
+from .. import limits
 from ..errors import InputError
 from . import fields
 from .data import Axis, SweepBlock
 from .settings import METHODS
 
-MAX_POINTS = 1_000_000
+MAX_POINTS = limits.MAX_GRID_POINTS
 BLOCK_KEYS = ("parameters", "methods")
 RANGE_KEYS = ("start", "stop", "step")
 

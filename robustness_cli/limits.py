@@ -1,0 +1,92 @@
+"""Every limit on input, in one place: how much YAML is read, how large a problem may be, and the
+range of magnitudes each kind of quantity may take. Input beyond a limit is an InputError (exit
+status 2) before any work; docs/format.md lists the limits."""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+# --------------------------------------------------------------------------------------------
+# the YAML text (scenario/document.py), a scenario file or a --set value
+
+#: A scenario file holds at most this many bytes; at most one byte more is ever read.
+MAX_INPUT_BYTES = 1 << 20  # 1 MiB
+
+#: Values (scalars, lists, mappings and keys) in one document; an alias counts as every value
+#: it stands for.
+MAX_NODES = 100_000
+
+#: Lists and mappings nested in one another.
+MAX_DEPTH = 32
+
+#: Characters of one number as written (a float64 needs at most 17 significant digits).
+MAX_NUMBER_CHARS = 100
+
+# --------------------------------------------------------------------------------------------
+# the size of the problem
+
+#: settings.cone_edges: edges of each friction pyramid (eq. 9).
+MAX_CONE_EDGES = 1000
+
+#: settings.sliding_sectors: sign lines of virtual sliding per contact.
+MAX_SLIDING_SECTORS = 16
+
+#: Point contacts of a scenario, after faces and lines are expanded and the environment's and
+#: the fingers' contacts are found.
+MAX_CONTACTS = 100
+
+#: Columns of a finger's Jacobian (its joints).
+MAX_JOINTS = 64
+
+#: settings.directions given as a list of 6-vectors.
+MAX_DIRECTIONS = 10_000
+
+#: object.polyhedron: vertices, and faces.
+MAX_VERTICES = 500
+MAX_FACES = 1000
+
+#: Cases of an expect: block.
+MAX_EXPECT_CASES = 100
+
+#: Points of a sweep's grid (the product of its axes' lengths).
+MAX_GRID_POINTS = 1_000_000
+
+#: Angles of run --basis-sensitivity.
+MAX_BASIS_ANGLES = 100
+
+# --------------------------------------------------------------------------------------------
+# magnitudes
+
+
+@dataclass(frozen=True)
+class Range:
+    """The magnitudes a kind of quantity may take: 0, or at least ``smallest`` and at most ``largest``."""
+
+    what: str
+    smallest: float
+    largest: float
+
+    def holds(self, x: float) -> bool:
+        return x == 0 or self.smallest <= abs(x) <= self.largest
+
+    def text(self, zero: bool = True) -> str:
+        return f"{'0 or ' if zero else ''}between {self.smallest:g} and {self.largest:g} in magnitude"
+
+
+#: Any number: the product of two of them is a normal float64 (no overflow, no subnormal).
+NUMBER = Range("a number", 1e-150, 1e150)
+
+#: Lengths (box sides, coordinates of points, translations, plane tolerances), masses, densities,
+#: forces, gravity and friction coefficients: the products the computation forms, up to
+#: density x length^5 for the inertia of a polyhedron, stay within float64's normal range.
+LENGTH = Range("a length", 1e-50, 1e50)
+MASS = Range("a mass", 1e-50, 1e50)
+DENSITY = Range("a density", 1e-50, 1e50)
+FORCE = Range("a force", 1e-50, 1e50)
+ACCELERATION = Range("an acceleration", 1e-50, 1e50)
+FRICTION = Range("a friction coefficient", 1e-50, 1e50)
+
+#: float64's normal range, for the messages about numbers that cannot be represented at all.
+FLOAT_MIN = sys.float_info.min
+FLOAT_MAX = sys.float_info.max
