@@ -91,7 +91,7 @@ set_option = click.option("--set", "sets", multiple=True, metavar="PATH=VALUE",
 
 
 @main.command()
-@click.argument("scenario", type=click.Path(dir_okay=False))
+@click.argument("scenario", type=click.Path())  # a folder is refused by scenario.load, in one line
 @click.option("--method", type=click.Choice(METHODS), default=None,
               help="paper (default): with the static-friction constraints; no-static-friction: the "
                    "earlier measure of the paper's reference [10].")
@@ -147,7 +147,7 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
 
 
 @main.command()
-@click.argument("scenario", type=click.Path(dir_okay=False))
+@click.argument("scenario", type=click.Path())
 @click.option("--set", "sets", multiple=True, metavar="PATH=START:STOP:STEP|V1,V2,...",
               help="A swept parameter by its dotted path (repeatable for a grid; the first varies slowest). "
                    "Adds to the scenario's sweep: block, replacing a parameter of the same path.")
@@ -266,7 +266,7 @@ def plot(csv_paths, out, x, title, labels):
 
 
 @main.command()
-@click.argument("scenarios", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.argument("scenarios", nargs=-1, required=True, type=click.Path())
 @click.option("--json", "json_path", metavar="PATH", help="Write the table as JSON ('-' for standard output).")
 @click.option("--junit", "junit_path", metavar="PATH",
               help="Write a JUnit XML report for CI systems ('-' for standard output).")
@@ -287,7 +287,7 @@ def check(scenarios, json_path, junit_path, quiet):
 
 
 @main.command()
-@click.argument("scenario", type=click.Path(dir_okay=False))
+@click.argument("scenario", type=click.Path())
 @click.option("-o", "--output", "out", required=True, metavar="PNG", help="The image to write (.png, .svg, .pdf).")
 @click.option("--result", "result_path", metavar="RESULT.json",
               help="A result of 'robustness run --json': also draw its critical disturbance.")
@@ -298,7 +298,7 @@ def show(scenario, out, result_path, sets, view):
     from . import scene_plot
 
     files.check_outputs([("-o", out)], make_folders=True)
-    sc = api.load_scenario(scenario, overrides_from(sets))
+    sc = api.load_scenario(scenario, overrides_from(sets, scenario))
     try:
         elev, azim = (float(v) for v in view.split(","))
     except ValueError:

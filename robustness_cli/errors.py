@@ -21,7 +21,7 @@ class InputError(Exception):
         if self.line is not None:
             where += f":{self.line}"
         parts = [where] + [p for p in (self.override, self.key) if p]
-        return ": ".join(parts + [self.message])
+        return " ".join(": ".join(parts + [self.message]).splitlines())  # always one line
 
 
 class OutputError(Exception):

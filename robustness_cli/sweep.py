@@ -26,13 +26,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
-import yaml
-
 from . import api, files, output
 from . import scenario as scenario_mod
 from .errors import InputError
 from .lp import SolverError
 from .scenario import MAX_POINTS, METHODS, SEARCHES, Axis, frange
+from .scenario.document import read_value
 
 FORMAT = "robustness-cli/sweep-1"
 RESULT_COLUMNS = ("method", "robustness", "status", "critical_direction", "critical_vector", "pattern",
@@ -56,9 +55,9 @@ class Task(NamedTuple):
 
 def _scalar(text: str, where: str):
     try:
-        v = yaml.safe_load(text)
-    except yaml.YAMLError:
-        raise InputError(f"{where}cannot read value {text!r}") from None
+        v = read_value(text)
+    except InputError as exc:
+        raise InputError(f"{where}cannot read value {text!r}: {exc.message}") from None
     if isinstance(v, (dict, list)) or v is None:
         raise InputError(f"{where}expected a single value, got {text!r}")
     return v

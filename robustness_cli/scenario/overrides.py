@@ -5,11 +5,13 @@ from __future__ import annotations
 import yaml
 
 from ..errors import InputError
+from .document import read_value
 from .fields import did_you_mean
 
 
 def parse_override(text: str) -> tuple[str, object]:
-    """``PATH=VALUE`` -> (PATH, value); VALUE is read as a YAML scalar or flow collection."""
+    """``PATH=VALUE`` -> (PATH, value); VALUE is read as a YAML scalar or flow collection, as a
+    scenario file is read (``1e-6`` is a number)."""
     if "=" not in text:
         raise InputError(f"--set expects PATH=VALUE, got {text!r}")
     path, value = text.split("=", 1)
@@ -17,10 +19,14 @@ def parse_override(text: str) -> tuple[str, object]:
     if not path:
         raise InputError(f"--set expects PATH=VALUE, got {text!r}")
     try:
-        parsed = yaml.safe_load(value) if value.strip() else ""
-    except yaml.YAMLError:
-        raise InputError(f"--set {path}: cannot read value {value!r}") from None
+        parsed = read_value(value) if value.strip() else ""
+    except InputError as exc:
+        raise InputError(f"--set {path}: cannot read value {_short(value)}: {exc.message}") from None
     return path, parsed
+
+
+def _short(text: str) -> str:
+    return repr(text if len(text) <= 60 else text[:60] + "...")
 
 
 def override_text(path: str, value) -> str:
