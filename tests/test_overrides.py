@@ -22,6 +22,16 @@ def test_parse_override_reads_yaml_values():
             scenario_mod.parse_override(bad)
 
 
+def test_override_values_are_read_as_a_file_is_read():
+    assert scenario_mod.parse_override("object.mass=1e-6") == ("object.mass", 1e-6)
+    assert scenario_mod.parse_override("settings.non_penetration=yes") == ("settings.non_penetration", "yes")
+    assert parse(MINIMAL, [scenario_mod.parse_override("object.mass=1e-6")]).object.mass == 1e-6
+    with pytest.raises(InputError, match=r"^<scenario>: --set x: cannot read value '&a \[\*a\]': the alias \*a is"):
+        scenario_mod.parse_override("x=&a [*a]")
+    with pytest.raises(InputError, match="the tag !foo is not supported"):
+        scenario_mod.parse_override("object.mass=!foo 1")
+
+
 def test_overrides_by_dotted_path_index_and_name():
     sc = parse(MINIMAL, [("friction", 1.5)])
     assert all(c.friction == 1.5 for c in sc.contacts)

@@ -47,6 +47,13 @@ def test_lists_single_values_and_yaml_values():
     assert sweep.parse_axis("object.pose.axis=[1, 0, 0]").values == ([1, 0, 0],)
 
 
+def test_numbers_in_exponent_notation_in_ranges_and_lists():
+    assert sweep.parse_axis("object.mass=1e-6:3e-6:1e-6").values == (1e-6, 2e-6, 3e-6)
+    assert sweep.parse_axis("friction=1E-1,2e0").values == (0.1, 2.0)
+    with pytest.raises(InputError, match="1e999 is beyond the range of float64"):
+        sweep.parse_axis("friction=0:1e999:1")
+
+
 @pytest.mark.parametrize("text", ["friction", "=1", "friction=", "friction=1:2", "friction=0:1:0",
                                   "friction=1:0:0.1", "friction=a:b:c", "friction=0:1:-0.1"])
 def test_bad_grid_specifications(text):
