@@ -370,7 +370,7 @@ def test_a_document_of_more_than_the_limit_of_values_or_bytes():
     e = error_of("x: [" + ", ".join(["1"] * 100_001) + "]\n")
     assert "more than 100000 values" in e.message and e.line == 1
     e = error_of("# " + "x" * (1 << 20) + "\n")
-    assert "bytes is too large for a scenario (at most 1048576)" in e.message
+    assert e.message == "more than 1048576 bytes: too large for a scenario"
 
 
 def test_a_file_is_read_no_further_than_the_limit(tmp_path):

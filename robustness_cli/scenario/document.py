@@ -186,9 +186,8 @@ class _Frame:
 
 
 def _read(text: str, file):
-    size = len(text) if len(text) > limits.MAX_INPUT_BYTES else len(text.encode("utf-8", "surrogatepass"))
-    if size > limits.MAX_INPUT_BYTES:
-        raise InputError(f"{size} bytes is too large for a scenario (at most {limits.MAX_INPUT_BYTES})", file)
+    if len(text) > limits.MAX_INPUT_BYTES or len(text.encode("utf-8", "surrogatepass")) > limits.MAX_INPUT_BYTES:
+        raise InputError(f"more than {limits.MAX_INPUT_BYTES} bytes: too large for a scenario", file)
     loader = _LOADER(text)
     try:
         try:

@@ -56,16 +56,17 @@ def number(doc, path, v, minimum=None, strict=False, quantity=limits.NUMBER) -> 
     its kind of ``quantity`` (limits.py)."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         doc.error(path, f"expected a number, got {kind(v)}")
+    zero = not (strict and minimum is not None and minimum >= 0)
     try:
         v = float(v)
     except OverflowError:  # a Python int beyond float64
-        doc.error(path, f"must be {quantity.text()}, got a whole number of about {int(v.bit_length() * 0.30103)} "
-                  "digits")
+        doc.error(path, f"{quantity.what} must be {quantity.text(zero)}, got a whole number of about "
+                  f"{int(v.bit_length() * 0.30103)} digits")
     if not math.isfinite(v):
         doc.error(path, "must be a finite number")
     if minimum is not None and (v < minimum or (strict and v == minimum)):
         doc.error(path, f"must be {'greater than' if strict else 'at least'} {minimum:g}, got {v:g}")
-    in_range(doc, path, v, quantity, zero=not (strict and minimum is not None and minimum >= 0))
+    in_range(doc, path, v, quantity, zero)
     return v
 
 
@@ -174,12 +175,10 @@ def choice(doc, path, v, options):
     return v
 
 
-def points(doc, path, v, maximum: int | None = None) -> list:
-    """A list of 3-D points (lengths), at most ``maximum`` of them."""
+def points(doc, path, v) -> list:
+    """A list of 3-D points (lengths)."""
     if not isinstance(v, list):
         doc.error(path, f"expected a list of points, got {kind(v)}")
-    if maximum is not None:
-        at_most(doc, path, v, maximum, "points")
     return [position(doc, list(path) + [j], p) for j, p in enumerate(v)]
 
 
