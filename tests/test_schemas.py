@@ -2,8 +2,10 @@
 scenario and the outputs of run and check, and refusing what the validator refuses.
 
 The refusals are generated from the validator's own tables (scenario/spec.py): for every section
-of a few complete scenarios, an unknown key, a value of the wrong type for each key, and a breach
-of each rule between keys; the validator and the schema must both refuse each. The command line's
+of a few complete scenarios, an unknown key, a value of the wrong type for each key, a value
+beyond its kind's limits (the largest magnitude of its quantity, the largest whole number, the
+most items of a list: limits.py) and a breach of each rule between keys; the validator and the
+schema must both refuse each. The command line's
 bad inputs (test_cli.BAD) are taken too.
 """
 
@@ -32,7 +34,7 @@ from test_cli import BAD as CLI_BAD
 from test_cli import BASE as CLI_BASE
 
 import robustness_cli
-from robustness_cli import InputError, meshes, schemas
+from robustness_cli import InputError, limits, meshes, schemas
 from robustness_cli.scenario import SCENARIO, spec
 from robustness_cli.scenario.contacts import CONTACTS_GIVEN
 from robustness_cli.scenario.document import key_name
@@ -302,6 +304,31 @@ def _wrong(kind, defs):
     return next(v for v in ("wrong", 12345) if not check.is_valid(v))
 
 
+def beyond(kind, v):
+    """(what, value) beyond the limits that ``kind``'s schema says, for the value ``v`` given: a
+    number ten times its quantity's largest magnitude, a whole number one above its maximum, a list
+    of one item more than its most."""
+    if isinstance(kind, spec.Nullable):
+        yield from beyond(kind.kind, v)
+    elif isinstance(kind, spec.Either):
+        yield from beyond(kind.pick(v), v)
+    elif isinstance(kind, spec.Number):
+        yield f"of {kind.quantity.what} beyond {kind.quantity.largest:g}", 10 * kind.quantity.largest
+    elif isinstance(kind, spec.Whole) and kind.maximum is not None:
+        yield f"above {kind.maximum}", kind.maximum + 1
+    elif isinstance(kind, spec.Vector):
+        yield f"with {kind.quantity.what} beyond {kind.quantity.largest:g}", [10 * kind.quantity.largest] + v[1:]
+    elif isinstance(kind, spec.Points):
+        yield "with a length beyond", [[10 * limits.LENGTH.largest] + v[0][1:]] + v[1:]
+    elif isinstance(kind, spec.Matrix):
+        yield "with a number beyond", [[10 * limits.NUMBER.largest] + v[0][1:]] + v[1:]
+    most = getattr(kind, "most", None) or getattr(kind, "most_rows", None)
+    if most is not None and isinstance(v, list):
+        yield f"of {most + 1} items", [copy.deepcopy(v[0]) for _ in range(most + 1)]
+    if getattr(kind, "most_cols", None) is not None:
+        yield f"of {kind.most_cols + 1} columns", [[row[0]] * (kind.most_cols + 1) for row in v]
+
+
 def cases():
     defs = schemas.scenario_schema()["$defs"]
     for base, data in BASES.items():
@@ -311,6 +338,8 @@ def cases():
             for key, kind in table.fields.items():
                 if key in m:
                     yield base, f"{where}: wrong {key}", path, {key: _wrong(kind, defs)}, list(path) + [key], None
+                    for what, v in beyond(kind, m[key]):
+                        yield base, f"{where}: {key} {what}", path, {key: v}, list(path) + [key], None
             for rule in table.rules:
                 for _, what, change, message in breaches(rule, m, table):
                     yield base, f"{where}: {what}", path, change, None, message
@@ -359,8 +388,9 @@ def test_the_schema_refuses_what_the_validator_refuses(base, what, path, change,
     assert not schema_validator("scenario").is_valid(data), f"the schema takes it: {what}"
 
 
-#: the command line's bad inputs that only the validator can see (values, not structure)
-VALUES_ONLY = {"nan", "inf", "inf in a vector", "zero normal", "non-SPD diagonal scaling", "non-SPD full scaling",
+#: the command line's bad inputs that only the validator can see (values, not structure); an
+#: infinity the schema refuses too, beyond the largest magnitude of its kind (limits.py)
+VALUES_ONLY = {"nan", "zero normal", "non-SPD diagonal scaling", "non-SPD full scaling",
                "asymmetric scaling", "duplicate contact names", "duplicate expanded name"}
 STRUCTURAL = [b for b in CLI_BAD if b[0] != "not YAML"]  # not YAML is no document to validate
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import limits
 from ..errors import InputError
 from . import spec
 from .contacts import CONTACT_KEYS, CONTACTS, CONTACTS_GIVEN, FINGER_KEYS, FINGERS, PLANE_KEYS, PLANES, all_contacts
@@ -34,8 +35,9 @@ SCENARIO = spec.Table("scenario", "A robustness_cli scenario: the object, its co
                           "name": spec.Text("the scenario's name; default the file's stem", "a name"),
                           "description": spec.Text("one line about the scenario"),
                           "object": spec.Section(OBJECT),
-                          "gravity": spec.Vector(3, "world frame; default [0, 0, -9.8]"),
-                          "friction": spec.Number("the default friction coefficient of every contact", minimum=0.0),
+                          "gravity": spec.Vector(3, "world frame; default [0, 0, -9.8]", quantity=limits.ACCELERATION),
+                          "friction": spec.Number("the default friction coefficient of every contact", minimum=0.0,
+                                                quantity=limits.FRICTION),
                           "contacts": spec.Nullable(CONTACTS),
                           "settings": spec.Nullable(spec.Section(SETTINGS)),
                           "expect": CASES,
@@ -101,15 +103,21 @@ def load(path, overrides=()) -> Scenario:
     """Read and validate a scenario file."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        with open(p, "rb") as f:  # at most one byte beyond the limit, whatever the file is
+            raw = f.read(limits.MAX_INPUT_BYTES + 1)
     except FileNotFoundError:
         raise InputError("no such file", str(path)) from None
     except IsADirectoryError:
         raise InputError("is a directory, not a scenario file", str(path)) from None
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror or exc}", str(path)) from None
+    if len(raw) > limits.MAX_INPUT_BYTES:
+        raise InputError(f"more than {limits.MAX_INPUT_BYTES} bytes: too large for a scenario", str(path))
+    try:
+        text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise InputError("not a text file (not UTF-8)", str(path)) from None
-    except OSError as exc:
-        raise InputError(f"cannot read: {exc.strerror}", str(path)) from None
+    text = text.replace("\r\n", "\n").replace("\r", "\n")  # universal newlines, as text mode reads
     return parse(text, str(path), overrides)
 
 

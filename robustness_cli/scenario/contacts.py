@@ -7,7 +7,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .. import bodies, environment, geometry, tolerances
+from .. import bodies, environment, geometry, limits, tolerances
 from . import spec
 from .data import Contact
 from .document import key_name
@@ -32,22 +32,26 @@ WHERE = spec.OneOf(("position", "face", "line"),
 
 _FINGER_FIELDS = {
     "mode": spec.Choice(("position", "force"), "a finger's control: position (default) or force"),
-    "normal_force": spec.Number("the commanded normal force f_com of eq. (4), force mode only", minimum=0.0),
-    "friction": spec.Number("friction coefficient; default the scenario's friction", minimum=0.0),
+    "normal_force": spec.Number("the commanded normal force f_com of eq. (4), force mode only", minimum=0.0,
+                                 quantity=limits.FORCE),
+    "friction": spec.Number("friction coefficient; default the scenario's friction", minimum=0.0,
+                             quantity=limits.FRICTION),
     "sliding": spec.Vector(3, "actual sliding (d_i = 1): the object's velocity relative to what it touches, "
                            "object frame, tangent", nonzero=True),
     "world_sliding": spec.Vector(3, "sliding, world frame", nonzero=True),
     "tangent": spec.Vector(3, "a hint for the tangent t1, object frame", nonzero=True),
     "world_tangent": spec.Vector(3, "a hint for the tangent t1, world frame", nonzero=True),
-    "jacobian": spec.Matrix(3, None, "a finger's 3 x L_i Jacobian, object frame"),
+    "jacobian": spec.Matrix(3, None, "a finger's 3 x L_i Jacobian, object frame", most_cols=limits.MAX_JOINTS,
+                            cols_what="columns (joints)"),
 }
 _NORMALS = {"normal": spec.Vector(3, "inward normal (pointing into the object), object frame", nonzero=True),
             "world_normal": spec.Vector(3, "inward normal, world frame (turned by the pose)", nonzero=True)}
 CONTACT = spec.Table("contact", "A point contact, or a face or line expanded to point contacts (Section V).", {
     "name": spec.Name("unique; a face's points are NAME/1 ... NAME/centroid, a line's NAME/1, NAME/2, NAME/mid",
                       "contact"),
-    "position": spec.Vector(3, "one point contact, object frame"),
-    "face": spec.Points("a polygon: point contacts at its vertices and its centroid, object frame"),
+    "position": spec.Vector(3, "one point contact, object frame", quantity=limits.LENGTH),
+    "face": spec.Points("a polygon: point contacts at its vertices and its centroid, object frame",
+                        most=limits.MAX_CONTACTS - 1, what="vertices"),  # with the centroid, MAX_CONTACTS
     "line": spec.Points("two end points: point contacts there and at the midpoint, object frame"),
     **_NORMALS,
     "touches": spec.Choice(("environment", "finger"), "what the contact is with: environment (default) or finger"),
@@ -57,20 +61,20 @@ CONTACT = spec.Table("contact", "A point contact, or a face or line expanded to 
           TANGENT_ONCE))
 PLANE = spec.Table("plane", "A plane of the environment: the contacts are where the posed object touches it.", {
     "name": spec.Name("unique; the contacts are named after it", "plane"),
-    "point": spec.Vector(3, "a point of the plane, world frame"),
+    "point": spec.Vector(3, "a point of the plane, world frame", quantity=limits.LENGTH),
     "normal": spec.Vector(3, "the plane's normal, world frame, pointing toward the object", nonzero=True),
     "friction": _FINGER_FIELDS["friction"],
     "world_sliding": spec.Vector(3, "the object's velocity relative to this plane, world frame: actual sliding of "
                                  "every contact on it", nonzero=True),
     "world_tangent": _FINGER_FIELDS["world_tangent"],
     "tolerance": spec.Number("a vertex this close to the plane touches it (a distance); default 1e-6 times the "
-                             "object's size", minimum=0.0),
+                             "object's size", minimum=0.0, quantity=limits.LENGTH),
 }, rules=(spec.Required("name", "missing (every plane needs a name)"),
           spec.Required("point", "missing (a point of the plane, world frame)"),
           spec.Required("normal", "missing (the plane's normal, world frame, toward the object)")))
 FINGER = spec.Table("finger", "A finger at a point of the object's surface; its normal is that of the face there.", {
     "name": spec.Name("unique", "contact"),
-    "position": spec.Vector(3, "a point of the object's surface, object frame"),
+    "position": spec.Vector(3, "a point of the object's surface, object frame", quantity=limits.LENGTH),
     "mode": _FINGER_FIELDS["mode"],
     "normal_force": _FINGER_FIELDS["normal_force"],
     **_NORMALS,
@@ -81,9 +85,11 @@ FINGER = spec.Table("finger", "A finger at a point of the object's surface; its 
           NORMAL_ONCE, SLIDING_ONCE, TANGENT_ONCE, FORCE_MODE))
 
 CONTACTS = spec.ListOf(spec.Section(CONTACT), "contacts", "the contacts as written (beside those of environment "
-                       "and fingers)", empty_ok=True)
-PLANES = spec.ListOf(spec.Section(PLANE), "planes", "planes the posed object touches: contacts found from its shape")
-FINGERS = spec.ListOf(spec.Section(FINGER), "fingers", "fingers on the object's surface: contacts found from its shape")
+                       "and fingers)", empty_ok=True, most=limits.MAX_CONTACTS)
+PLANES = spec.ListOf(spec.Section(PLANE), "planes", "planes the posed object touches: contacts found from its shape",
+                     most=limits.MAX_CONTACTS)
+FINGERS = spec.ListOf(spec.Section(FINGER), "fingers", "fingers on the object's surface: contacts found from its "
+                      "shape", most=limits.MAX_CONTACTS)
 
 CONTACT_KEYS = CONTACT.keys
 PLANE_KEYS = PLANE.keys
@@ -149,6 +155,9 @@ def contact_item(doc, path, c, rot, default_mu, item_names=None) -> list:
     if kind == "position":
         points = [(name, CONTACT.value(doc, path, c, "position"))]
     else:
+        if kind == "face" and isinstance(c[kind], list) and len(c[kind]) + 1 > limits.MAX_CONTACTS:
+            doc.error(path + [kind], f"a face of {len(c[kind])} vertices gives {len(c[kind]) + 1} point contacts "
+                      f"(at most {limits.MAX_CONTACTS} in all)")
         pts = CONTACT.value(doc, path, c, kind)
         if kind == "line":
             if len(pts) != 2:
@@ -201,8 +210,17 @@ def written_contacts(doc, data, rot, default_mu) -> list:
     """The items of ``contacts:``, expanded to point contacts."""
     items = CONTACTS.check(doc, ["contacts"], data.get("contacts"))
     item_names = {}
-    return [c for i, item in enumerate(items)
-            for c in contact_item(doc, ["contacts", i], item, rot, default_mu, item_names)]
+    out = []
+    for i, item in enumerate(items):
+        out += contact_item(doc, ["contacts", i], item, rot, default_mu, item_names)
+        too_many(doc, ["contacts", i], len(out))
+    return out
+
+
+def too_many(doc, path, n: int) -> None:
+    """At most limits.MAX_CONTACTS point contacts, ``n`` of them so far with the item at ``path``."""
+    if n > limits.MAX_CONTACTS:
+        doc.error(path, f"{n} point contacts with this one, faces and lines expanded: at most {limits.MAX_CONTACTS}")
 
 
 def _shape_items(doc, data, obj, section, kind, without_shape) -> list:
@@ -236,6 +254,7 @@ def environment_contacts(doc, data, obj, default_mu) -> list:
             t = environment.touch(obj.body, pose, environment.Plane(name, point, geometry.unit(normal), tol))
         except bodies.GeometryError as exc:
             doc.error(path, exc.message)
+        too_many(doc, path, len(t.points))
         item = {"name": name, "normal": t.normal.tolist()}
         if t.feature == "face":
             item["face"] = [q.tolist() for _, q in t.points[:-1]]
@@ -282,6 +301,7 @@ def all_contacts(doc, data, obj, default_mu) -> tuple:
     for c, path in written:
         unique_name(doc, seen, c.name, c.key, path)
     found = environment_contacts(doc, data, obj, default_mu) + finger_contacts(doc, data, obj, default_mu)
-    for c, path in found:
+    for n, (c, path) in enumerate(found, len(written) + 1):
+        too_many(doc, path, n)
         unique_name(doc, seen, c.name, c.key, path)
     return tuple(c for c, _ in written + found)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .. import limits
 from . import spec
 from .data import Expectation
 from .document import key_name
@@ -18,7 +19,9 @@ EXPECT = spec.Table("expect", "One case of robustness check: the conditions its 
     "at_most": spec.Number("an ok value not above this"),
     "at_least": spec.Number("a value (or unbounded) not below this"),
 }, rules=(CONDITION,))
-CASES = spec.Nullable(spec.OneOrList(spec.Section(EXPECT), "one case or a list of cases for robustness check"))
+EXPECT_CASES = spec.OneOrList(spec.Section(EXPECT), "one case or a list of cases for robustness check",
+                              most=limits.MAX_EXPECT_CASES, what="cases")
+CASES = spec.Nullable(EXPECT_CASES)
 EXPECT_KEYS = EXPECT.keys
 
 
@@ -26,7 +29,7 @@ def expectations(doc, data) -> tuple:
     raw = data.get("expect")
     if raw is None:
         return ()
-    items = raw if isinstance(raw, list) else [raw]
+    items = EXPECT_CASES.items(doc, ["expect"], raw)
     out = []
     for i, e in enumerate(items):
         path = ["expect", i] if isinstance(raw, list) else ["expect"]

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import bodies, environment, geometry, meshes, tolerances
+from .. import bodies, environment, geometry, limits, meshes, tolerances
 from . import spec
 from .data import RigidObject
 
@@ -16,14 +16,16 @@ POSE = spec.Table("pose", "The object's orientation in the world (object -> worl
                       "angle_deg": spec.Number("rotation angle about axis, degrees"),
                       "matrix": spec.Matrix(3, 3, "the rotation matrix, object -> world (instead of axis and "
                                             "angle_deg)"),
-                      "about": spec.Vector(3, "the point of the object frame the rotation keeps in place"),
-                      "translation": spec.Vector(3, "moves the object after the rotation, world frame"),
+                      "about": spec.Vector(3, "the point of the object frame the rotation keeps in place",
+                                           quantity=limits.LENGTH),
+                      "translation": spec.Vector(3, "moves the object after the rotation, world frame",
+                                                 quantity=limits.LENGTH),
                   }, rules=(spec.Excludes("matrix", ("axis", "angle_deg"),
                                           "give matrix, or axis and angle_deg, not both"),))
 POLYHEDRON = spec.Table("polyhedron", "A convex polyhedron of uniform density, object frame.", {
-    "vertices": spec.Points("its corners, object frame"),
+    "vertices": spec.Points("its corners, object frame", most=limits.MAX_VERTICES, what="vertices"),
     "faces": spec.IndexLists("its faces as lists of vertex indices (either orientation); default the convex "
-                             "hull of the vertices"),
+                             "hull of the vertices", most=limits.MAX_FACES),
 }, rules=(spec.Required("vertices", "missing (the polyhedron's corners, object frame)"),))
 MESH = spec.Table("mesh", "A triangle mesh file (STL, OBJ, PLY, OFF, GLB; needs the mesh extra). Watertight, it "
                   "gives the mass properties (uniform density); its convex hull touches planes and fingers.", {
@@ -45,13 +47,15 @@ SHAPE_GIVEN = spec.AnyOf(("box", "polyhedron", "mesh", "inertia"),
 POLYHEDRON_COM = spec.Excludes("polyhedron", ("center_of_mass",),
                                "follows from the polyhedron (uniform density); do not give it")
 OBJECT = spec.Table("object", "The rigid object: its mass properties, shape and pose.", {
-    "box": spec.Vector(3, "sides [a, b, c] of a uniform box centred on the object-frame origin"),
+    "box": spec.Vector(3, "sides [a, b, c] of a uniform box centred on the object-frame origin",
+                       quantity=limits.LENGTH),
     "polyhedron": spec.Section(POLYHEDRON),
     "mesh": spec.Section(MESH),
-    "mass": spec.Number("kg", minimum=0.0, strict=True),
-    "density": spec.Number("kg per cubic unit, with box, polyhedron or a watertight mesh", minimum=0.0, strict=True),
+    "mass": spec.Number("kg", minimum=0.0, strict=True, quantity=limits.MASS),
+    "density": spec.Number("kg per cubic unit, with box, polyhedron or a watertight mesh", minimum=0.0, strict=True,
+                           quantity=limits.DENSITY),
     "center_of_mass": spec.Vector(3, "object frame; default the origin (follows from a polyhedron or a "
-                                  "watertight mesh)"),
+                                  "watertight mesh)", quantity=limits.LENGTH),
     "inertia": spec.Matrix(3, 3, "inertia tensor about the centre of mass, object frame"),
     "pose": spec.Nullable(spec.Section(POSE)),
 }, rules=(MASS_OR_DENSITY, ONE_SHAPE, ONE_BODY, DENSITY_NEEDS_SHAPE, SHAPE_GIVEN, POLYHEDRON_COM))
@@ -81,7 +85,10 @@ def rigid_object(doc, data) -> RigidObject:
         size = tuple(OBJECT.value(doc, path, obj, "box"))
         if min(size) <= 0:
             doc.error(path + ["box"], "box sides must be positive")
-        body = bodies.box(size)
+        try:
+            body = bodies.box(size)
+        except bodies.GeometryError as exc:  # sides too unequal for the tolerances relative to its size
+            doc.error(path + ["box"], f"the sides are too unequal: {exc.message}")
         if mass is None:
             mass = density * float(np.prod(size))
         inertia = geometry.box_inertia(size, mass)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import tolerances
+from .. import limits, tolerances
 from . import fields, spec
 from .data import Settings
 
@@ -14,8 +14,9 @@ DIRECTION_SETS = ("paper76", "axes")
 FRICTION_MODELS = {"paper": {}, "refined": {"sliding_sectors": 6, "non_penetration": True,
                                             "tangent_rotation_deg": 10.0}}
 SETTINGS = spec.Table("settings", "The settings of the measure; every key is optional.", {
-    "cone_edges": spec.Whole("s, the edges of each friction pyramid; default 36", 3),
-    "directions": spec.Either((spec.Choice(DIRECTION_SETS), spec.Matrix(None, 6)),
+    "cone_edges": spec.Whole("s, the edges of each friction pyramid; default 36", 3, limits.MAX_CONE_EDGES),
+    "directions": spec.Either((spec.Choice(DIRECTION_SETS), spec.Matrix(None, 6, most_rows=limits.MAX_DIRECTIONS,
+                                                                            rows_what="directions")),
                               "the disturbance directions: paper76 (the 76 of eq. 35, default), axes (the 12 of "
                               "them), or a list of 6-vectors"),
     "scaling": spec.Either((spec.Choice(("inertia",)), spec.Vector(6), spec.Matrix(6, 6)),
@@ -25,7 +26,8 @@ SETTINGS = spec.Table("settings", "The settings of the measure; every key is opt
     "tangent_rotation_deg": spec.Number("turns every contact's tangent basis about its normal, degrees"),
     "friction_model": spec.Choice(tuple(FRICTION_MODELS), "paper (default), or refined: sliding_sectors 6, "
                                   "non_penetration, tangent_rotation_deg 10"),
-    "sliding_sectors": spec.Whole("p, lines of virtual sliding signs per contact; 2 is the paper's", 2),
+    "sliding_sectors": spec.Whole("p, lines of virtual sliding signs per contact; 2 is the paper's", 2,
+                                  limits.MAX_SLIDING_SECTORS),
     "non_penetration": spec.Boolean("contacts not in virtual sliding may not penetrate (eq. 28)"),
 })
 SETTINGS_KEYS = SETTINGS.keys

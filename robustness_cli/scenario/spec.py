@@ -6,15 +6,38 @@ A :class:`Table` is one section (``object``, a contact, ``settings`` ...): its k
 values and rules through these objects; ``robustness_cli.schemas`` builds the JSON Schema from the
 same tables, so the two cannot drift. Kinds and rules have ``check`` (raises through the
 document, with the validator's message) and ``schema`` (their JSON Schema fragment).
+
+Every number of a kind has a kind of quantity (limits.Range: a length, a mass, ... or any number)
+and every list that can grow a size limit (limits.MAX_*): the validator checks both, and the
+schema says the largest magnitude and the most items, so that what the schema refuses the
+validator refuses too (the validator also refuses nonzero magnitudes below the range, which the
+schema leaves to it).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .. import limits
 from . import fields
 
 NUMBER = {"type": "number"}
+
+
+def number_schema(quantity: limits.Range = limits.NUMBER, minimum: float | None = None,
+                  strict: bool = False) -> dict:
+    """A number of ``quantity``'s range: at most its largest magnitude, and at least ``minimum``."""
+    out = dict(NUMBER)
+    if minimum is None or minimum < -quantity.largest:
+        out["minimum"] = -quantity.largest
+    else:
+        out["exclusiveMinimum" if strict else "minimum"] = minimum
+    out["maximum"] = quantity.largest
+    return out
+
+
+def _at_most(schema: dict, most: int | None) -> dict:
+    return {**schema, "maxItems": most} if most is not None else schema
 
 
 def _described(schema: dict, about: str) -> dict:
@@ -26,30 +49,36 @@ def _described(schema: dict, about: str) -> dict:
 
 @dataclass(frozen=True)
 class Number:
+    """A number of the kind ``quantity`` (limits.py: its range of magnitudes)."""
+
     about: str = ""
     minimum: float | None = None
     strict: bool = False  # greater than the minimum, not equal to it
+    quantity: limits.Range = limits.NUMBER
 
     def check(self, doc, path, v):
-        return fields.number(doc, path, v, minimum=self.minimum, strict=self.strict)
+        return fields.number(doc, path, v, minimum=self.minimum, strict=self.strict, quantity=self.quantity)
 
     def schema(self) -> dict:
-        out = dict(NUMBER)
-        if self.minimum is not None:
-            out["exclusiveMinimum" if self.strict else "minimum"] = self.minimum
-        return out
+        return number_schema(self.quantity, self.minimum, self.strict)
 
 
 @dataclass(frozen=True)
 class Whole:
+    """A whole number of at least ``minimum`` and at most ``maximum`` (a limit of limits.py)."""
+
     about: str = ""
     minimum: int = 0
+    maximum: int | None = None
 
     def check(self, doc, path, v):
-        return fields.whole(doc, path, v, self.minimum)
+        return fields.whole(doc, path, v, self.minimum, self.maximum)
 
     def schema(self) -> dict:
-        return {"type": "integer", "minimum": self.minimum}
+        out = {"type": "integer", "minimum": self.minimum}
+        if self.maximum is not None:
+            out["maximum"] = self.maximum
+        return out
 
 
 @dataclass(frozen=True)
@@ -125,15 +154,18 @@ class Choice:
 
 @dataclass(frozen=True)
 class Vector:
+    """``n`` numbers of the kind ``quantity``."""
+
     n: int = 3
     about: str = ""
     nonzero: bool = False
+    quantity: limits.Range = limits.NUMBER
 
     def check(self, doc, path, v):
-        return fields.vector(doc, path, v, self.n, nonzero=self.nonzero)
+        return fields.vector(doc, path, v, self.n, nonzero=self.nonzero, quantity=self.quantity)
 
     def schema(self) -> dict:
-        return {"type": "array", "items": NUMBER, "minItems": self.n, "maxItems": self.n}
+        return {"type": "array", "items": number_schema(self.quantity), "minItems": self.n, "maxItems": self.n}
 
     def fits(self, v) -> bool:
         return isinstance(v, list) and bool(v) and not isinstance(v[0], list)
@@ -141,50 +173,76 @@ class Vector:
 
 @dataclass(frozen=True)
 class Matrix:
+    """A matrix of numbers: ``rows`` x ``cols`` (None: any number), of at most ``most_rows`` rows
+    and ``most_cols`` columns when those are free (limits of limits.py, named ``rows_what`` and
+    ``cols_what`` in the message)."""
+
     rows: int | None = None
     cols: int | None = None
     about: str = ""
+    most_rows: int | None = None
+    most_cols: int | None = None
+    rows_what: str = "rows"
+    cols_what: str = "columns"
 
     def check(self, doc, path, v):
-        return fields.matrix(doc, path, v, self.rows, self.cols)
+        if self.most_rows is not None:
+            fields.at_most(doc, path, v, self.most_rows, self.rows_what)
+        m = fields.matrix(doc, path, v, self.rows, self.cols)
+        if self.most_cols is not None and m.shape[1] > self.most_cols:
+            doc.error(path, f"at most {self.most_cols} {self.cols_what}, got {m.shape[1]}")
+        return m
 
     def schema(self) -> dict:
-        row = {"type": "array", "items": NUMBER, "minItems": self.cols or 1}
+        row = {"type": "array", "items": number_schema(), "minItems": self.cols or 1}
         if self.cols:
             row["maxItems"] = self.cols
+        elif self.most_cols is not None:
+            row["maxItems"] = self.most_cols
         out = {"type": "array", "items": row, "minItems": self.rows or 1}
         if self.rows:
             out["maxItems"] = self.rows
+        elif self.most_rows is not None:
+            out["maxItems"] = self.most_rows
         return out
 
 
 @dataclass(frozen=True)
 class Points:
-    """A list of 3-D points."""
+    """A list of 3-D points (lengths), at most ``most`` of them (named ``what`` in the message)."""
 
     about: str = ""
+    most: int | None = None
+    what: str = "points"
 
     def check(self, doc, path, v):
+        if self.most is not None:
+            fields.at_most(doc, path, v, self.most, self.what)
         return fields.points(doc, path, v)
 
     def schema(self) -> dict:
-        return {"type": "array", "items": Vector(3).schema()}
+        return _at_most({"type": "array", "items": Vector(3, quantity=limits.LENGTH).schema()}, self.most)
 
 
 @dataclass(frozen=True)
 class IndexLists:
-    """A non-empty list of lists of vertex indices (a polyhedron's faces; bodies.py checks each)."""
+    """A non-empty list of lists of vertex indices (a polyhedron's faces; bodies.py checks each),
+    at most ``most`` of them."""
 
     about: str = ""
+    most: int | None = None
 
     def check(self, doc, path, v):
         if not isinstance(v, list) or not v:
             doc.error(path, f"expected a list of faces (lists of vertex indices), got {fields.kind(v)}")
+        if self.most is not None:
+            fields.at_most(doc, path, v, self.most, "faces")
         return v
 
     def schema(self) -> dict:
-        return {"type": "array", "minItems": 1,
-                "items": {"type": "array", "minItems": 3, "items": {"type": "integer", "minimum": 0}}}
+        return _at_most({"type": "array", "minItems": 1,
+                         "items": {"type": "array", "minItems": 3, "items": {"type": "integer", "minimum": 0}}},
+                        self.most)
 
 
 @dataclass(frozen=True)
@@ -210,15 +268,24 @@ class Either:
 
 @dataclass(frozen=True)
 class OneOrList:
-    """One item, or a list of items (``expect:`` cases, ``sweep.methods``): the section checks each
-    item with ``item``."""
+    """One item, or a list of at most ``most`` items (``expect:`` cases, ``sweep.methods``): the
+    section checks each item with ``item``, and the count with :meth:`items`."""
 
     item: object
     about: str = ""
     nonempty: bool = False
+    most: int | None = None
+    what: str = "items"
+
+    def items(self, doc, path, v) -> list:
+        """``v`` as a list of items, at most ``most`` of them."""
+        items = v if isinstance(v, list) else [v]
+        if self.most is not None:
+            fields.at_most(doc, path, items, self.most, self.what)
+        return items
 
     def schema(self) -> dict:
-        many = {"type": "array", "items": self.item.schema()}
+        many = _at_most({"type": "array", "items": self.item.schema()}, self.most)
         if self.nonempty:
             many["minItems"] = 1
         return {"anyOf": [self.item.schema(), many]}
@@ -240,21 +307,24 @@ class Section:
 
 @dataclass(frozen=True)
 class ListOf:
-    """A non-empty list of items; ``what`` names them in the message. ``empty_ok``: a rule of the
-    section says when it may be empty (the schema then leaves that to the rule)."""
+    """A non-empty list of at most ``most`` items; ``what`` names them in the message. ``empty_ok``:
+    a rule of the section says when it may be empty (the schema then leaves that to the rule)."""
 
     item: object
     what: str
     about: str = ""
     empty_ok: bool = False
+    most: int | None = None
 
     def check(self, doc, path, v):
         if not isinstance(v, list) or not v:
             doc.error(path, f"expected a non-empty list of {self.what}")
+        if self.most is not None:
+            fields.at_most(doc, path, v, self.most, self.what)
         return v
 
     def schema(self) -> dict:
-        out = {"type": "array", "items": self.item.schema()}
+        out = _at_most({"type": "array", "items": self.item.schema()}, self.most)
         if not self.empty_ok:
             out["minItems"] = 1
         return out

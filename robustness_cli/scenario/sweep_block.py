@@ -11,12 +11,13 @@ from __future__ import annotations
 
 from decimal import Decimal, InvalidOperation
 
+from .. import limits
 from ..errors import InputError
 from . import fields, spec
 from .data import Axis, SweepBlock
 from .settings import METHODS
 
-MAX_POINTS = 1_000_000
+MAX_POINTS = limits.MAX_GRID_POINTS
 RANGE = spec.Table("range", "start, start + step, ... up to stop inclusive.", {
     "start": spec.Number(), "stop": spec.Number(), "step": spec.Number("positive")},
     rules=tuple(spec.Required(k, "missing (a range needs start, stop and step)") for k in ("start", "stop", "step")))
