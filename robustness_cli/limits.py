@@ -44,9 +44,12 @@ MAX_JOINTS = 64
 #: settings.directions given as a list of 6-vectors.
 MAX_DIRECTIONS = 10_000
 
-#: object.polyhedron: vertices, and faces.
+#: object.polyhedron: vertices, and faces (and the corners of a mesh's convex hull).
 MAX_VERTICES = 500
 MAX_FACES = 1000
+
+#: An object.mesh file holds at most this many bytes; at most one byte more is ever read.
+MAX_MESH_BYTES = 64 << 20  # 64 MiB
 
 #: Cases of an expect: block.
 MAX_EXPECT_CASES = 100

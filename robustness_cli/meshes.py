@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import bodies, tolerances
+from . import bodies, limits, tolerances
 
 INSTALL_HINT = "a mesh object needs trimesh: pip install 'robustness-cli[mesh]'"
 FORMATS = ("stl", "obj", "ply", "off", "glb")
@@ -103,13 +103,16 @@ def _read(trimesh, p: Path, scale: float) -> Mesh:
         raise MeshError(f"{p}: not a mesh file of a known format (give a file ending in "
                         f"{', '.join('.' + f for f in FORMATS)})")
     try:
-        data = p.read_bytes()
+        with open(p, "rb") as f:  # at most one byte beyond the limit, whatever the file is
+            data = f.read(limits.MAX_MESH_BYTES + 1)
     except FileNotFoundError:
         raise MeshError(f"{p}: no such file") from None
     except IsADirectoryError:
         raise MeshError(f"{p}: is a directory, not a mesh file") from None
     except OSError as exc:
         raise MeshError(f"{p}: cannot read: {exc.strerror or exc}") from None
+    if len(data) > limits.MAX_MESH_BYTES:
+        raise MeshError(f"{p}: more than {limits.MAX_MESH_BYTES} bytes: too large for a mesh file")
     try:
         mesh = trimesh.load(io.BytesIO(data), file_type=kind, force="mesh", process=True)
     except Exception as exc:  # trimesh's loaders raise many kinds of errors on malformed files
@@ -121,6 +124,11 @@ def _read(trimesh, p: Path, scale: float) -> Mesh:
     if not np.all(np.isfinite(v)):
         raise MeshError(f"{p}: has vertex coordinates that are not finite numbers")
     mesh.apply_scale(float(scale))
+    coords = np.abs(np.asarray(mesh.vertices, dtype=float))
+    outside = (coords != 0) & ((coords < limits.LENGTH.smallest) | (coords > limits.LENGTH.largest))
+    if np.any(outside):
+        raise MeshError(f"{p}: a vertex coordinate (scaled) of magnitude {coords[outside][0]:.6g}: "
+                        f"{limits.LENGTH.what} must be {limits.LENGTH.text()}")
     if mesh.is_watertight and mesh.is_winding_consistent and mesh.volume < 0:
         mesh.invert()  # wound inside out: the same solid
     watertight = bool(mesh.is_volume)

@@ -12,7 +12,7 @@ import yaml
 from conftest import MESHES, invoke, strict_json
 
 import robustness_cli
-from robustness_cli import InputError, bodies, meshes
+from robustness_cli import InputError, bodies, limits, meshes
 
 BLOCK = MESHES / "chamfered-block.yaml"
 TWIN = MESHES / "chamfered-block-polyhedron.yaml"
@@ -263,6 +263,23 @@ def test_a_bad_mesh_file_is_one_line_naming_the_file_and_key(tmp_path, trimesh, 
                                                  "center_of_mass": [0, 0, 0]})
     line = one_line_error(invoke("run", f), f"{f}:", "object.mesh.file", name, words)
     assert line.startswith(f"error: {f}:")
+
+
+def test_a_mesh_beyond_the_limits_of_input(tmp_path, trimesh, monkeypatch):
+    """Coordinates (scaled) within the range of lengths, and a file of at most limits.MAX_MESH_BYTES,
+    read no further than one byte beyond."""
+    (tmp_path / "block.obj").write_bytes((MESHES / "chamfered-block.obj").read_bytes())
+    f = mesh_scenario(tmp_path, {"file": "block.obj", "scale": 1e49}, {"density": 1})
+    one_line_error(invoke("run", f), f"{f}:", "object.mesh.file", "a vertex coordinate (scaled) of magnitude 1e+51",
+                   "a length must be 0 or between 1e-50 and 1e+50")
+    f = mesh_scenario(tmp_path, {"file": "block.obj", "scale": 1e-60}, {"density": 1})
+    one_line_error(invoke("run", f), "object.mesh.file", "a vertex coordinate (scaled) of magnitude 1e-58")
+    size = (tmp_path / "block.obj").stat().st_size
+    monkeypatch.setattr(limits, "MAX_MESH_BYTES", size - 1)
+    f = mesh_scenario(tmp_path, {"file": "block.obj", "scale": 0.001})
+    one_line_error(invoke("run", f), "object.mesh.file", f"more than {size - 1} bytes: too large for a mesh file")
+    monkeypatch.setattr(limits, "MAX_MESH_BYTES", size)
+    assert invoke("run", f, "-q").returncode == 0
 
 
 def test_the_mesh_file_is_found_beside_the_scenario(tmp_path, trimesh):
