@@ -72,7 +72,7 @@ def contact_item(doc, path, c, rot, default_mu, item_names=None) -> list:
             points = [(f"{name}/{j + 1}", p) for j, p in enumerate(pts)]
             points.append((f"{name}/centroid", geometry.polygon_centroid(pts)))
     normal = _direction(doc, path, c, "normal", "world_normal", rot, True)
-    normal = normal / np.linalg.norm(normal)
+    normal = geometry.unit(normal)
     touches = fields.choice(doc, path + ["touches"], c.get("touches", "environment"), ("environment", "finger"))
     mode = None
     fcom = None
@@ -96,16 +96,16 @@ def contact_item(doc, path, c, rot, default_mu, item_names=None) -> list:
         mu = default_mu
     sliding = _direction(doc, path, c, "sliding", "world_sliding", rot, False)
     if sliding is not None:
-        u = sliding / np.linalg.norm(sliding)
+        u = geometry.unit(sliding)
         if abs(u @ normal) > tolerances.TANGENTIAL_SLACK:
             doc.error(path + ["sliding" if "sliding" in c else "world_sliding"],
                       f"a sliding direction must be tangent to the contact (n . u = {u @ normal:.3g})")
         sliding = u - (u @ normal) * normal
-        sliding /= np.linalg.norm(sliding)
+        sliding = geometry.unit(sliding)
     tangent = _direction(doc, path, c, "tangent", "world_tangent", rot, False)
     if tangent is not None:
         t = tangent - (tangent @ normal) * normal
-        if np.linalg.norm(t) < tolerances.TANGENT_PARALLEL * np.linalg.norm(tangent):
+        if geometry.length(t) < tolerances.TANGENT_PARALLEL * geometry.length(tangent):
             doc.error(path + ["tangent" if "tangent" in c else "world_tangent"],
                       "the tangent is parallel to the normal")
     jac = None
