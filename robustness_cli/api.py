@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from . import contact_model, measure
 from . import scenario as scenario_mod
+from .errors import InputError
 from .scenario import Scenario
 
 
@@ -19,7 +20,11 @@ def scenario_from_dict(data: dict, name: str | None = None) -> Scenario:
 
 def evaluate(scenario: Scenario, method: str | None = None, search: str | None = None) -> measure.Result:
     """Robustness of a scenario by eq. (33); method and search default to its settings."""
-    model = contact_model.build(scenario)
-    result = measure.evaluate(model, method or scenario.settings.method, search or scenario.settings.search)
+    try:
+        model = contact_model.build(scenario)
+        result = measure.evaluate(model, method or scenario.settings.method, search or scenario.settings.search)
+    except InputError as exc:  # what the numerics cannot honour: name the scenario's file
+        exc.file = exc.file or scenario.path
+        raise
     result.scenario = scenario
     return result

@@ -2,18 +2,22 @@
 
 All vectors are in the object frame; moments are about the centre of mass, so that the scaling
 matrix of eq. (24) is consistent and a result does not depend on where the frame origin is.
+:func:`build` gives the model in SI units; :meth:`ContactModel.dimensionless` the same model in
+the scene's own units (units.py), in which the LPs are built.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import geometry
+from . import geometry, units
 from .patterns import sector_signs
 from .scenario import Scenario
+from .units import SI, Units
 
 
 @dataclass(frozen=True, eq=False)
@@ -23,7 +27,13 @@ class ContactModel:
     Per contact i (M in all): ``lever[i]`` = p_i - centre of mass, ``normal[i]`` = n_i,
     ``tangents[i]`` = [t_i1, t_i2], ``lines[i]`` = the p sign lines of virtual sliding (t_i1, t_i2
     when p = 2, the paper's eq. 26), ``edges[i]`` = C_i as an (s_i, 3) array, ``sliding[i]`` = d_i,
-    ``force_mode[i]`` = a_i with ``commanded_force[i]`` = f_com_i, and ``jacobian[i]`` = J_i.
+    ``force_mode[i]`` = a_i with ``commanded_force[i]`` = f_com_i, ``jacobian[i]`` = J_i and
+    ``friction[i]`` = mu_i.
+
+    ``units`` are the units (in SI) of ``lever``, ``commanded_force``, ``q_known`` and of R's
+    blocks (force, force x length, length^-2 over sigma^2): SI for the model of :func:`build`,
+    the scene's own for :meth:`dimensionless`. Unit vectors, edges, directions and Jacobians
+    (whose joint rates absorb the unit of length) are the same in both.
     """
 
     names: tuple
@@ -42,6 +52,8 @@ class ContactModel:
     scaling: np.ndarray  # R, (6, 6)
     scaling_factor: np.ndarray  # U with R = U^T U, upper triangular (eq. 23)
     directions: np.ndarray  # l_i, (N, 6)
+    friction: np.ndarray | None = None  # (M,) mu_i
+    units: Units = SI
 
     @property
     def size(self) -> int:
@@ -70,6 +82,21 @@ class ContactModel:
         """Indices of contacts not in actual sliding: the ones that may virtually slide."""
         return np.flatnonzero(~self.sliding)
 
+    def dimensionless(self) -> ContactModel:
+        """The same model in the scene's own units L, F and sigma (units.scene_units): lever / L,
+        forces / F, moments / (F L), R' = S R S / sigma^2 with S = diag(I3, L I3) and U' = U S /
+        sigma, so that zeta' = zeta / (F sigma) in eq. (34). Powers of two: the change is exact."""
+        u = units.scene_units(self)
+        if u == SI:
+            return self
+        s = np.concatenate([np.ones(3), np.full(3, u.length)])
+        wrench = u.force * s  # the unit of each row of eq. (17)
+        return dataclasses.replace(
+            self, lever=self.lever / u.length, commanded_force=self.commanded_force / u.force,
+            q_known=self.q_known / wrench, scaling=self.scaling * np.outer(s, s) / u.norm ** 2,
+            scaling_factor=self.scaling_factor * s[None, :] / u.norm,
+            units=Units(self.units.length * u.length, self.units.force * u.force, self.units.norm * u.norm))
+
 
 def sliding_lines(t1, t2, p: int) -> np.ndarray:
     ang = np.arange(p) * np.pi / p
@@ -93,28 +120,38 @@ def axis_directions() -> np.ndarray:
 
 
 def scaling_matrix(scenario: Scenario) -> np.ndarray:
-    """R of eq. (24), diag(I3, M_o J_o^-1), unless the scenario gives its own."""
+    """R of eq. (24), diag(I3, M_o J_o^-1), unless the scenario gives its own (NaN where the
+    inertia cannot be inverted in float64; units.check refuses it)."""
     s = scenario.settings.scaling
     if isinstance(s, str):
         r = np.zeros((6, 6))
         r[:3, :3] = np.eye(3)
-        r[3:, 3:] = scenario.object.mass * np.linalg.inv(scenario.object.inertia)
+        try:
+            with np.errstate(all="ignore"):
+                r[3:, 3:] = scenario.object.mass * np.linalg.inv(scenario.object.inertia)
+        except np.linalg.LinAlgError:
+            r[3:, 3:] = np.nan
         return 0.5 * (r + r.T)
     return np.asarray(s, dtype=float)
 
 
 def build(scenario: Scenario) -> ContactModel:
-    """Scenario -> contact model (eqs. 2 to 17)."""
+    """Scenario -> contact model (eqs. 2 to 17), in SI units; InputError for what the LPs cannot
+    represent (units.check)."""
     st = scenario.settings
     obj = scenario.object
-    names, lever, normal, tangents, edges, lines = [], [], [], [], [], []
+    names, normal, tangents, edges, lines = [], [], [], [], []
     p = st.sliding_sectors
     sliding, force_mode, fcom, jac = [], [], [], []
+    with np.errstate(over="ignore", invalid="ignore"):
+        lever = [c.position - obj.center_of_mass for c in scenario.contacts]
+        q_known = np.concatenate([obj.mass * scenario.gravity_object, np.zeros(3)])
+    r = scaling_matrix(scenario)
+    units.check(scenario, lever, q_known, r)
     for c in scenario.contacts:
-        n = c.normal / np.linalg.norm(c.normal)
+        n = geometry.unit(c.normal)
         t1, t2 = geometry.tangent_basis(n, c.tangent, st.tangent_rotation_deg)
         names.append(c.name)
-        lever.append(c.position - obj.center_of_mass)
         normal.append(n)
         tangents.append([t1, t2])
         lines.append(sliding_lines(t1, t2, p))
@@ -132,8 +169,6 @@ def build(scenario: Scenario) -> ContactModel:
             jac.append(n[:, None])  # hybrid control: free along the normal only
         else:
             jac.append(np.zeros((3, 0)))  # position mode (infinite stiffness) or environment
-    q_known = np.concatenate([obj.mass * scenario.gravity_object, np.zeros(3)])
-    r = scaling_matrix(scenario)
     u = np.linalg.cholesky(r).T
     d = st.directions
     if isinstance(d, str):
@@ -155,4 +190,5 @@ def build(scenario: Scenario) -> ContactModel:
         scaling=r,
         scaling_factor=u,
         directions=np.asarray(d, dtype=float),
+        friction=np.array([c.friction for c in scenario.contacts], dtype=float),
     )

@@ -65,19 +65,37 @@ def _highs():
     return h
 
 
+def has_small_entries(*matrices) -> bool:
+    """Does a matrix have an entry below SMALL_ENTRY that is not rounding noise (above
+    ENTRY_NOISE times the largest entry of its column)? HiGHS would drop those below its default
+    threshold."""
+    for m in matrices:
+        a = np.abs(np.asarray(m, dtype=float))
+        if a.size == 0:
+            continue
+        noise = tolerances.ENTRY_NOISE * a.max(axis=0, keepdims=True)
+        if np.any((a < tolerances.SMALL_ENTRY) & (a > noise)):
+            return True
+    return False
+
+
 class LinearProgram:
     """One HiGHS model kept alive across solves; callers change bounds and coefficients.
 
     Rows are ``row_lower <= A x <= row_upper``, columns ``col_lower <= x <= col_upper``; the
-    objective ``cost . x`` is maximized when ``maximize`` is true.
+    objective ``cost . x`` is maximized when ``maximize`` is true. ``small_entries`` (found from
+    the matrix when None) lowers HiGHS's threshold for dropping small matrix entries to
+    HIGHS_SMALL_ENTRY; give True when coefficients set later (set_column) may be small.
     """
 
     def __init__(self, cost, matrix, row_lower, row_upper, col_lower, col_upper,
-                 maximize: bool = False, want_dual_ray: bool = False, primal: bool = False):
+                 maximize: bool = False, want_dual_ray: bool = False, primal: bool = False,
+                 small_entries: bool | None = None):
         import highspy
 
         self._hs = highspy
         a = np.asarray(matrix, dtype=float)
+        self.small_entries = has_small_entries(a) if small_entries is None else small_entries
         self.num_row, self.num_col = a.shape
         self.want_dual_ray = want_dual_ray
         # the dual simplex suits changed bounds; the primal one changed columns of the matrix
@@ -112,6 +130,8 @@ class LinearProgram:
         h.setOptionValue("primal_feasibility_tolerance", tolerances.LP_FEASIBILITY)
         h.setOptionValue("dual_feasibility_tolerance", tolerances.LP_FEASIBILITY)
         h.setOptionValue("threads", 1)
+        if self.small_entries:
+            h.setOptionValue("small_matrix_value", tolerances.HIGHS_SMALL_ENTRY)
         # These LPs are small and re-solved warm; presolve would only cost time and hide rays.
         h.setOptionValue("presolve", "off")
         h.setOptionValue("simplex_strategy", self._strategy)

@@ -25,6 +25,7 @@ import numpy as np
 from . import output
 from .errors import InputError
 from .measure import PatternSearch, Result, force_lp
+from .measure.result import exact_zero
 from .patterns import describe
 from .tolerances import value_slack
 
@@ -57,15 +58,17 @@ class Refined:
 
 
 class _Paper:
-    """f(l) for the paper's measure: PatternSearch over the maximal patterns."""
+    """f(l) for the paper's measure: PatternSearch over the maximal patterns, built in the scene's
+    own units (ContactModel.dimensionless); values in the units of ``model``."""
 
     def __init__(self, model):
-        self.search = PatternSearch(model)
+        self.search = PatternSearch(model.dimensionless())
+        self.unit = self.search.model.units.value / model.units.value
         self.start_solves = self.search.lp_solves
 
     def __call__(self, l, cap):
-        found = self.search.along(l, cap)
-        return found.value, found.reached, found.pattern
+        found = self.search.along(l, cap / self.unit)
+        return exact_zero(found.value) * self.unit, found.reached, found.pattern
 
     def words(self, j):
         return None if j is None else describe(self.search.model, self.search.patterns[j])
@@ -79,14 +82,15 @@ class _Relaxed:
     """f(l) for the earlier measure of reference [10]: one LP with every cone whole."""
 
     def __init__(self, model):
-        self.model = model
-        self.lp = force_lp(model)
+        self.model = model.dimensionless()  # the LP in the scene's own units, as for _Paper
+        self.unit = self.model.units.value / model.units.value
+        self.lp = force_lp(self.model)
         self.lp.set_pattern(None)
 
     def __call__(self, l, cap):
         self.lp.set_direction(np.linalg.solve(self.model.scaling_factor, l))
-        sol = self.lp.solve("LP (34) without static-friction constraints, a refined direction", cap)
-        return sol.value, sol.capped, None
+        sol = self.lp.solve("LP (34) without static-friction constraints, a refined direction", cap / self.unit)
+        return exact_zero(sol.value) * self.unit, sol.capped, None
 
     def words(self, j):
         return "every contact keeps its whole friction cone"
@@ -138,7 +142,8 @@ def refine(result: Result, budget: int = DEFAULT_BUDGET, starts: int = DEFAULT_S
         return done(note="the value is -inf: no direction can be lower")
     if result.status == "no-equilibrium":
         return done(note="no pattern holds the object even without a disturbance: nothing to refine")
-    if best <= value_slack(0.0) and result.status == "ok":
+    unit = result.value_unit  # the scale of the LPs' values: the value tolerance is relative to it
+    if best <= value_slack(0.0, unit) and result.status == "ok":
         return done(note="the value is 0 and an equilibrium exists: no direction is lower than 0")
     if result.method == "paper":
         f = _Paper(model)
@@ -166,7 +171,7 @@ def refine(result: Result, budget: int = DEFAULT_BUDGET, starts: int = DEFAULT_S
                 y = math.cos(h) * x + math.sin(h) * u
                 y /= np.linalg.norm(y)
                 value, reached, j = ev(y, state["best"])
-                if not reached and value < state["best"] - value_slack(state["best"]):
+                if not reached and value < state["best"] - value_slack(state["best"], unit):
                     state.update(best=value, l=y, j=j)
                     ahead = -math.sin(h) * x + math.cos(h) * u
                     ahead /= np.linalg.norm(ahead)

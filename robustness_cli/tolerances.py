@@ -1,10 +1,25 @@
-"""Every numerical tolerance of the package, in one place."""
+"""Every numerical tolerance of the package, in one place.
+
+The LPs are built in the scene's own units (units.py): lengths in units of a characteristic
+length, forces in units of a characteristic force. The tolerances of the LPs, certificates,
+admission tests and value comparisons below are in those units, so relative to the problem's
+own scale.
+"""
 
 #: HiGHS primal and dual feasibility tolerance for every LP.
 LP_FEASIBILITY = 1e-9
 
-#: Two robustness values closer than this (absolute, plus relative to their size) are equal.
-VALUE_ATOL = 1e-7
+#: HiGHS drops matrix entries below its threshold (1e-9 unless set). A model with an entry
+#: below SMALL_ENTRY that is not rounding noise (above ENTRY_NOISE times the largest entry of its
+#: column: tiny friction, a nearly tangential cone, a far contact) sets the threshold to
+#: HIGHS_SMALL_ENTRY, the least HiGHS accepts.
+SMALL_ENTRY = 1e-6
+ENTRY_NOISE = 1e-15
+HIGHS_SMALL_ENTRY = 1e-12
+
+#: Two robustness values closer than this (absolute, in units of the characteristic force, plus
+#: relative to their size) are equal; a value within VALUE_ATOL of 0 is 0 (the LPs' own accuracy).
+VALUE_ATOL = 1e-9
 VALUE_RTOL = 1e-7
 
 #: Relative size below which a singular value or a linear form's value counts as zero (the rank
@@ -26,8 +41,9 @@ TANGENTIAL_SLACK = 1e-6
 NORMAL_SLACK = 1e-10
 SIGN_MARGIN = 1e-6
 
-#: A friction component within this (relative to the largest contact force) counts as zero when a
-#: relaxed LP solution is tested against a pattern's sign constraints.
+#: A friction component within this (relative to the largest friction component of its contact,
+#: and to its friction coefficient times the characteristic force) counts as zero when a relaxed LP
+#: solution is tested against a pattern's sign constraints.
 FRICTION_SIGN_SLACK = 1e-9
 
 #: A dual-ray entry larger than this (relative to the largest entry) is part of a conflict.
@@ -74,9 +90,24 @@ NAMED_COMPONENT = 1e-12
 DRAWN_MOMENT = 1e-12
 
 
-def value_slack(v: float) -> float:
-    """How far a robustness value near ``v`` may be off and still count as ``v``."""
-    return VALUE_ATOL + VALUE_RTOL * abs(v)
+#: The range of friction coefficients the LPs represent (besides 0). A cone edge has a component
+#: of about mu (mu < 1) or 1 / mu (mu > 1) beside one of 1, and what friction adds to an LP's
+#: value is of that size per unit of force: it must stay well above HiGHS's tolerances
+#: (LP_FEASIBILITY). Within this range values agree with the exact ones to about 1e-9 relative;
+#: at mu = 1e-8 the corner's value (Fig. 3) by the earlier measure came out 13% too low.
+FRICTION_MIN = 1e-6
+FRICTION_MAX = 1e6
+
+#: A contact may lie at most LENGTH_RANGE times the object's smallest length scale (a radius of
+#: gyration) from the centre of mass, and the length scales of R may differ by at most this: the
+#: ratio of the entries of the LPs' moment rows then stays within the range of FRICTION_MAX.
+LENGTH_RANGE = 1e6
+
+
+def value_slack(v: float, unit: float = 1.0) -> float:
+    """How far a robustness value near ``v`` may be off and still count as ``v``; ``unit`` is the
+    characteristic force the values are measured against (1 in the LPs' own units)."""
+    return VALUE_ATOL * unit + VALUE_RTOL * abs(v)
 
 
 def beats(v: float, best: float) -> bool:
@@ -86,13 +117,14 @@ def beats(v: float, best: float) -> bool:
     return v > best + value_slack(best)
 
 
-def values_equal(a: float, b: float) -> bool:
-    """True when two robustness values agree within the package tolerance (infinities exactly)."""
+def values_equal(a: float, b: float, unit: float = 1.0) -> bool:
+    """True when two robustness values agree within the package tolerance (infinities exactly);
+    ``unit`` as for :func:`value_slack`."""
     if a == b:
         return True
     if abs(a) == float("inf") or abs(b) == float("inf"):
         return False
-    return abs(a - b) <= VALUE_ATOL + VALUE_RTOL * max(abs(a), abs(b))
+    return abs(a - b) <= VALUE_ATOL * unit + VALUE_RTOL * max(abs(a), abs(b))
 
 
 #: Geometry (bodies.py, environment.py). Lengths are relative to the object's size, the diagonal

@@ -21,7 +21,7 @@ from .exhaustive import exhaustive
 from .fast import fast
 from .force_lp import ColumnForceLP, ColumnLayout, ForceLP, ForceModel, ForceSolution, force_lp
 from .relaxed import relaxed
-from .result import Cell, PatternRow, Result
+from .result import Cell, PatternRow, Result, in_units_of
 from .search import DirectionValue, PatternSearch
 
 INF = float("inf")
@@ -32,13 +32,16 @@ __all__ = ["evaluate", "Result", "PatternRow", "Cell", "PatternSearch", "Directi
 
 def evaluate(model: ContactModel, method: str = "paper", search: str = "fast") -> Result:
     """Eq. (33) for one contact model: ``method`` paper or no-static-friction, ``search`` fast or
-    exhaustive."""
+    exhaustive. The LPs are built in the scene's own units (ContactModel.dimensionless); the
+    result is in the units of ``model``."""
     t0 = time.perf_counter()
+    lp_model = model.dimensionless()
     if method == "no-static-friction":
-        res = relaxed(model, search)
+        res = relaxed(lp_model, search)
     elif search == "exhaustive":
-        res = exhaustive(model)
+        res = exhaustive(lp_model)
     else:
-        res = fast(model)
+        res = fast(lp_model)
+    res = in_units_of(res, model)
     res.seconds = time.perf_counter() - t0
     return res

@@ -15,13 +15,19 @@ class Admission:
         self.sector_signs = np.array(model.sectors, dtype=np.int8).reshape(len(model.sectors), model.line_count)
         self.sliding = model.sliding
         self.width = 1 + len(model.sectors)  # codes 0..2p
+        # friction of contact i is of the order of mu_i times its normal force (at most about 1 in
+        # the LPs' units): its rounding noise too, so the slack's floor is min(1, mu_i) (1 for mu_i = 0)
+        mu = np.asarray(model.friction if model.friction is not None else np.ones(model.size), dtype=float)
+        self.floor = np.where(mu > 0, np.minimum(1.0, mu), 1.0)[:, None]
         self.flat = np.arange(model.size)[None, :] * self.width + self.codes  # into code_holds(...).ravel()
 
     def code_holds(self, friction) -> np.ndarray:
         """(contacts, codes): does code c's constraint hold at contact i's friction components?
         Code 0 needs no friction; a sector code friction against its signs (eq. 29); contacts
-        in actual sliding have no constraint."""
-        slack = tolerances.FRICTION_SIGN_SLACK * max(1.0, float(np.max(np.abs(friction), initial=0.0)))
+        in actual sliding have no constraint. A component counts as zero within
+        FRICTION_SIGN_SLACK of the contact's largest one or of min(1, mu_i)."""
+        size = np.max(np.abs(friction), axis=1, keepdims=True, initial=0.0)
+        slack = tolerances.FRICTION_SIGN_SLACK * np.maximum(size, self.floor)
         at_most = friction <= slack  # (contacts, p)
         at_least = friction >= -slack
         sector = np.where(self.sector_signs[None] > 0, at_most[:, None, :], at_least[:, None, :]).all(axis=2)

@@ -20,7 +20,7 @@ import numpy as np
 
 from .. import tolerances
 from ..contact_model import ContactModel
-from ..lp import INFEASIBLE, OPTIMAL, UNBOUNDED, LinearProgram
+from ..lp import INFEASIBLE, OPTIMAL, UNBOUNDED, LinearProgram, has_small_entries
 from ..patterns import FREE
 from .certificates import Certificate
 
@@ -37,6 +37,13 @@ class ForceSolution:
     certificate: Certificate | None = None  # a dual bound, when the value is finite and below the cap
 
 
+def _friction_scale(model: ContactModel, i: int) -> float:
+    """min(1, mu_i): the size, per unit of force, of what contact i's friction adds (1 without
+    friction, whose edges are its normal)."""
+    mu = 1.0 if model.friction is None else float(model.friction[i])
+    return min(1.0, mu) if mu > 0 else 1.0
+
+
 class ForceModel:
     """What both layouts share: the HiGHS model, its direction column and zeta bounds, solving,
     and the check that makes HiGHS's row duals a bound.
@@ -47,16 +54,19 @@ class ForceModel:
     """
 
     def __init__(self, model: ContactModel, matrix, row_lower, row_upper, col_upper, cost, fixed_rows,
-                 primal: bool = False):
+                 primal: bool = False, column_scale=None):
         self.model = model
         self.matrix = matrix
+        # per k column, the size of what its friction adds (min(1, mu_i) for a cone edge, 1 for a
+        # normal): reduced costs are tested against DUAL_REDUCED_COST times it
+        self.column_scale = np.ones(matrix.shape[1] - 1) if column_scale is None else np.asarray(column_scale)
         self.zeta = matrix.shape[1] - 1  # the zeta column; the k columns come before it
         self.fixed_rhs = row_lower  # the bounds of the rows in fixed_rows are equalities
         self.fixed_rows = fixed_rows
         self.directions = model.disturbance_directions
         col_lower = np.concatenate([np.zeros(self.zeta), [-INF]])
         self.lp = LinearProgram(cost, matrix, row_lower, row_upper, col_lower, col_upper, maximize=True,
-                                primal=primal)
+                                primal=primal, small_entries=has_small_entries(matrix, self.directions.T))
         self._direction = None
         self._zeta_bounds = (-INF, INF)
 
@@ -127,8 +137,9 @@ class ForceModel:
             y = sign * sol.row_dual
             y = np.where(np.abs(y) <= tolerances.RAY_SUPPORT * scale, 0.0, y)
             red = cost - a.T @ y
-            k = red[: self.zeta] if columns is None else red[: self.zeta][columns]
-            if abs(red[self.zeta]) > tol or np.max(k, initial=0.0) > tol:
+            k = red[: self.zeta] - tol * self.column_scale
+            k = k if columns is None else k[columns]
+            if abs(red[self.zeta]) > tol or np.max(k, initial=0.0) > 0.0:
                 continue
             value = float(y[self.fixed_rows] @ self.fixed_rhs[self.fixed_rows])
             if abs(value - sol.objective) > tolerances.DUAL_VALUE_MATCH * max(1.0, abs(value)):
@@ -181,8 +192,9 @@ class ForceLP(ForceModel):
         cost[nk] = 1.0
         # equilibrium and force rows are equalities; the sign-line rows get 0 or infinite bounds
         self.tangent_rows = np.array(sorted(r + c for r in self.tangent_row.values() for c in range(p)), dtype=int)
+        scale = np.concatenate([np.full(sizes[i], _friction_scale(model, i)) for i in range(m)]) if m else None
         super().__init__(model, a, lo, hi, np.full(nk + 1, INF), cost,
-                         np.setdiff1d(np.arange(a.shape[0]), self.tangent_rows), primal)
+                         np.setdiff1d(np.arange(a.shape[0]), self.tangent_rows), primal, scale)
         self._codes = {i: FREE for i in self.tangent_row}  # the model starts relaxed
 
     def set_pattern(self, pattern) -> None:
@@ -257,15 +269,18 @@ class ColumnLayout:
     def __init__(self, model: ContactModel):
         m = model.size
         p = model.line_count
-        vectors, owner = [], []
+        vectors, owner, scale = [], [], []
         for i in range(m):
             for e in model.edges[i]:
                 vectors.append(e)
                 owner.append(i)
+                scale.append(_friction_scale(model, i))
             if not model.sliding[i]:
                 vectors.append(model.normal[i])
                 owner.append(i)
+                scale.append(1.0)
         self.owner = np.array(owner, dtype=int)
+        self.column_scale = np.array(scale)
         self.vectors = np.array(vectors)
         nk = self.size = len(vectors)
         self.cols_of = [np.flatnonzero(self.owner == i) for i in range(m)]
@@ -342,7 +357,8 @@ class ColumnForceLP(ForceModel):
         else:
             cost[nk] = 1.0
         a, rhs = self.layout.matrix.copy(), self.layout.rhs
-        super().__init__(model, a, rhs, rhs, np.full(nk + 1, INF), cost, np.arange(a.shape[0]), primal)
+        super().__init__(model, a, rhs, rhs, np.full(nk + 1, INF), cost, np.arange(a.shape[0]), primal,
+                         self.layout.column_scale)
         self.p = model.line_count
         self._codes = {int(i): FREE for i in np.flatnonzero(~model.sliding)}
         self._open = np.ones(nk, dtype=bool)  # columns whose upper bound is infinite now
@@ -354,8 +370,8 @@ class ColumnForceLP(ForceModel):
             n = model.normal[i]
             tang = model.edges[i] - np.outer(model.edges[i] @ n, n)
             size = np.linalg.norm(tang, axis=1)
-            if size.max() <= tolerances.ZERO_LENGTH:
-                continue  # no friction: the cone is the normal, which every code allows
+            if size.max() <= tolerances.SECTOR_EDGE:
+                continue  # no friction (the rounding of mu = 0): the cone is the normal, which every code allows
             tang /= size[:, None]
             for e in model.lines[i]:
                 perp = np.cross(n, e)
@@ -392,7 +408,8 @@ class ColumnForceLP(ForceModel):
         if checked is None:
             return None
         y, red, value = checked
-        positive = red[: self.zeta] > tolerances.DUAL_REDUCED_COST * max(1.0, float(np.max(np.abs(y))))
+        tol = tolerances.DUAL_REDUCED_COST * max(1.0, float(np.max(np.abs(y))))
+        positive = red[: self.zeta] > tol * self.column_scale
         admits = self._admits_all()
         for i, by_code in self.layout.code_columns.items():
             bad = positive[self.layout.cols_of[i]]

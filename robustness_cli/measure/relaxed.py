@@ -7,7 +7,7 @@ import numpy as np
 
 from ..contact_model import ContactModel
 from .force_lp import force_lp
-from .result import Cell, PatternRow, Result, result_of
+from .result import Cell, PatternRow, Result, exact_zero, result_of
 
 
 def relaxed(model: ContactModel, search: str) -> Result:
@@ -21,7 +21,7 @@ def relaxed(model: ContactModel, search: str) -> Result:
     for i in range(n):
         lp.set_direction(i)
         sol = lp.solve(f"LP (34) without static-friction constraints, direction {i}", certify=False)
-        values[i], xs[i] = sol.value, sol.x
+        values[i], xs[i] = exact_zero(sol.value), sol.x  # ties at 0 go to the first direction
         cells[i] = Cell(sol.value)
     eq = lp.equilibrium("the equilibrium LP without static-friction constraints")
     crit = int(np.argmin(values))

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .. import tolerances
 from ..contact_model import ContactModel
+from ..errors import InputError
 from ..patterns import describe
 
 INF = float("inf")
@@ -30,6 +33,7 @@ class Result:
     pattern_rows: list = field(default_factory=list)  # diagnostics, one per pattern considered
     seconds: float = 0.0
     scenario: object = None  # the scenario it was computed for, when known
+    value_unit: float = 1.0  # the unit (in the model's units) of the LPs' values: tolerances scale with it
 
     @property
     def robustness(self) -> float | None:
@@ -85,16 +89,67 @@ def status_of(minimax: float, equilibrium: bool) -> str:
     return "unbounded" if minimax == INF else "ok"
 
 
+def exact_zero(v: float) -> float:
+    """A value within the value tolerance of 0 (VALUE_ATOL, in the model's units) is 0."""
+    return 0.0 if abs(v) <= tolerances.VALUE_ATOL else v
+
+
+def _cells_of(rows, value) -> list:
+    """The pattern rows with every cell's value mapped by ``value`` (rows whose cells keep their
+    values are kept as they are)."""
+    out = []
+    for r in rows:
+        cells = {}
+        changed = False
+        for k, c in r.cells.items():
+            v = value(c.value)
+            if v != c.value or math.copysign(1.0, v) != math.copysign(1.0, c.value):  # -0.0 becomes 0.0
+                c = Cell(v, c.capped, c.by)
+                changed = True
+            cells[k] = c
+        out.append(replace(r, cells=cells) if changed else r)
+    return out
+
+
 def result_of(*, method, search, model, minimax, equilibrium, critical_direction, critical_pattern,
               critical_forces, direction_values, direction_exact, counts, pattern_rows) -> Result:
-    """The one place a Result is made: the status follows from the value and the equilibrium, and
-    an unbounded value has no critical direction or pattern."""
+    """The one place a Result is made: the status follows from the value and the equilibrium, an
+    unbounded value has no critical direction or pattern, and values within the value tolerance
+    of 0 are exactly 0."""
     bounded = minimax < INF
+    minimax = exact_zero(float(minimax))
+    values = np.asarray(direction_values, dtype=float)
+    values = np.where(np.abs(values) <= tolerances.VALUE_ATOL, 0.0, values)
     return Result(method=method, search=search, status=status_of(minimax, equilibrium), minimax=minimax,
                   critical_direction=critical_direction if bounded else None,
                   critical_pattern=critical_pattern if bounded else None, critical_forces=critical_forces,
-                  direction_values=direction_values, direction_exact=direction_exact, counts=counts,
-                  model=model, pattern_rows=pattern_rows)
+                  direction_values=values, direction_exact=direction_exact, counts=counts,
+                  model=model, pattern_rows=_cells_of(pattern_rows, exact_zero))
+
+
+def in_units_of(res: Result, model: ContactModel) -> Result:
+    """A result computed on ``res.model`` (the same model in other units, ContactModel.dimensionless)
+    turned into the units of ``model``: values, LP values and contact forces rescaled.
+
+    InputError when a value that is finite in the LPs' units overflows float64 in ``model``'s."""
+    unit = res.model.units.value / model.units.value
+    force = res.model.units.force / model.units.force
+    if unit == 1.0 and force == 1.0 and res.model is model:
+        return res
+
+    def scaled(v, by=unit):
+        out = np.asarray(v, dtype=float) * by
+        if np.any(np.isinf(out) & np.isfinite(np.asarray(v, dtype=float))):
+            raise InputError(f"a value exceeds the float64 range (about {np.finfo(float).max:.3g}); scale the "
+                             "forces down (object.mass, gravity, normal_force)")
+        return out
+
+    with np.errstate(over="ignore"):
+        return replace(res, model=model, minimax=float(scaled(res.minimax)),
+                       direction_values=scaled(res.direction_values),
+                       critical_forces=None if res.critical_forces is None else scaled(res.critical_forces, force),
+                       pattern_rows=_cells_of(res.pattern_rows, lambda v: float(scaled(v))),
+                       value_unit=res.value_unit * unit)
 
 
 def enumeration_counts(en) -> dict:
