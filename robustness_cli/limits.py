@@ -9,6 +9,8 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 
+from . import tolerances
+
 # --------------------------------------------------------------------------------------------
 # the YAML text (scenario/document.py), a scenario file or a --set value
 
@@ -90,7 +92,7 @@ MASS = Range("a mass", 1e-50, 1e50)
 DENSITY = Range("a density", 1e-50, 1e50)
 FORCE = Range("a force", 1e-50, 1e50)
 ACCELERATION = Range("an acceleration", 1e-50, 1e50)
-FRICTION = Range("a friction coefficient", 1e-50, 1e50)
+FRICTION = Range("a friction coefficient", tolerances.FRICTION_MIN, tolerances.FRICTION_MAX)
 
 #: float64's normal range, for the messages about numbers that cannot be represented at all.
 FLOAT_MIN = sys.float_info.min

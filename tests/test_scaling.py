@@ -291,8 +291,8 @@ def run_value(path, *sets, method="paper"):
     (["object.mass=1.0e+8"], 2.94e8),
     (["friction=1.0e-6"], 9.8e-6),
     (["friction=1.0e+6"], 9.8),
-    (["gravity=[0, 0, -1.0e+300]"], 3e299),
-    (["contacts.floor.world_normal=[0, 0, 1.0e+155]"], 2.94),
+    (["gravity=[0, 0, -1.0e+50]"], 3e49),
+    (["contacts.floor.world_normal=[0, 0, 1.0e+149]"], 2.94),
     (["contacts.floor.world_normal=[0, 0, 1.0e-5]"], 2.94),
 ])
 def test_extreme_magnitudes_give_the_right_value(sets, value, method):
@@ -326,7 +326,7 @@ def one_line_error(path, *sets):
 
 @pytest.mark.parametrize("path, sets, words", [
     (PAPER / "push-stationary.yaml", ["friction=1.0e+155"],
-     ["--set friction=1.0e+155", ": friction:", "from 1e-06 to 1e+06"]),
+     ["--set friction=1.0e+155", ": friction:", "between 1e-06 and 1e+06"]),
     (PAPER / "push-stationary.yaml", ["friction=1.0e-9"], ["--set friction=1.0e-09", ": friction:", "1e-06"]),
     (PAPER / "push-two-fingers.yaml", ["contacts.finger-left.friction=1.0e+7"],
      ["contacts[1].friction:", "finger-left", "1e+06"]),
@@ -335,8 +335,9 @@ def one_line_error(path, *sets):
     (PAPER / "push-stationary.yaml",
      ["contacts.floor.face=[[1, 1, -0.5], [-1, 1, -0.5], [-1, -1, -0.5], [1.0e+29, -1, -0.5]]"],
      ["contacts[0].face:", "1e+29", "at most 1e+06 times"]),
-    (PAPER / "push-stationary.yaml", ["gravity=[0, 0, -1.0e+308]", "object.mass=10"],
-     ["gravity:", "overflows float64"]),
+    (PAPER / "push-stationary.yaml", ["gravity=[0, 0, -1.0e+300]"], ["gravity[2]:", "1e+50"]),
+    (PAPER / "push-stationary.yaml", ["contacts.floor.world_normal=[0, 0, 1.0e+155]"],
+     ["contacts[0].world_normal[2]:", "1e+150"]),
 ])
 def test_what_the_numerics_cannot_honour_is_refused_in_one_line(path, sets, words):
     err = one_line_error(path, *sets)
@@ -395,5 +396,5 @@ def test_no_warnings_on_extreme_magnitudes():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         sc = robustness_cli.load_scenario(PAPER / "push-stationary.yaml",
-                                          [("contacts.floor.world_normal", [0, 0, 1e154]), ("friction", 1e6)])
+                                          [("contacts.floor.world_normal", [0, 0, 1e149]), ("friction", 1e6)])
         assert robustness_cli.evaluate(sc).minimax == pytest.approx(9.8, rel=1e-9)
