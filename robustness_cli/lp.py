@@ -77,14 +77,24 @@ class LinearProgram:
         import highspy
 
         self._hs = highspy
-        a = np.asarray(matrix, dtype=float)
-        self.num_row, self.num_col = a.shape
+        self.maximize = maximize
         self.want_dual_ray = want_dual_ray
         # the dual simplex suits changed bounds; the primal one changed columns of the matrix
         self._strategy = 4 if primal else 1
-        self.solves = 0
-        h = _highs()
-        inf = highspy.kHighsInf
+        self.solves = 0  # HiGHS runs, retries included
+        self.lps = 0  # calls of solve: the LPs solved, however many runs each took
+        self._inf = highspy.kHighsInf
+        self._status = highspy.HighsModelStatus
+        self._h = _highs()
+        self._set_default_options(self._h)
+        self.load(cost, matrix, row_lower, row_upper, col_lower, col_upper)
+
+    def load(self, cost, matrix, row_lower, row_upper, col_lower, col_upper) -> None:
+        """Replace the model by another (same options and sense; no basis is kept)."""
+        highspy = self._hs
+        a = np.asarray(matrix, dtype=float)
+        self.num_row, self.num_col = a.shape
+        inf = self._inf
         lp = highspy.HighsLp()
         lp.num_col_ = self.num_col
         lp.num_row_ = self.num_row
@@ -99,14 +109,9 @@ class LinearProgram:
         lp.a_matrix_.start_ = np.concatenate([[0], np.cumsum(counts)]).astype(np.int32)
         lp.a_matrix_.index_ = rows.astype(np.int32)
         lp.a_matrix_.value_ = a[rows, cols]
-        lp.sense_ = highspy.ObjSense.kMaximize if maximize else highspy.ObjSense.kMinimize
-        self._set_default_options(h)
-        status = h.passModel(lp)
-        if status == highspy.HighsStatus.kError:
+        lp.sense_ = highspy.ObjSense.kMaximize if self.maximize else highspy.ObjSense.kMinimize
+        if self._h.passModel(lp) == highspy.HighsStatus.kError:
             raise SolverError("HiGHS rejected the model")
-        self._h = h
-        self._inf = inf
-        self._status = highspy.HighsModelStatus
 
     def _set_default_options(self, h) -> None:
         h.setOptionValue("primal_feasibility_tolerance", tolerances.LP_FEASIBILITY)
@@ -147,6 +152,7 @@ class LinearProgram:
         making it, called only then). The objective is read only from an optimal solve.
         """
         HS = self._status
+        self.lps += 1
         last = None
         for attempt in (("cold",) if cold else (None, "cold")) + ("other simplex", "ipm"):
             self._prepare(attempt)

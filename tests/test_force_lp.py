@@ -1,12 +1,15 @@
-"""measure/force_lp.py and certificates.py: LP (34) in its two layouts, and its dual bounds."""
+"""measure/force_lp.py, pattern_lp.py and certificates.py: LP (34) in its two layouts and on one
+pattern's columns, and its dual bounds."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.optimize
 from conftest import box_on_floor, floor_face, load_paper, model_of, paper_result, scenario
 
 from robustness_cli import kinematics, measure
+from robustness_cli.measure.pattern_lp import PatternForceLP, cut_cone
 from robustness_cli.tolerances import values_equal
 
 
@@ -109,3 +112,94 @@ def test_a_certificate_bounds_every_pattern_it_covers(layout):
                 assert v <= bound[k] + 1e-7 * max(1.0, abs(bound[k])), (jj, k, v, bound[k])
         certified += 1
     assert certified >= 3 and own >= 1
+
+
+# --------------------------------------------------------------------------------------------
+# pattern_lp.py: one pattern's columns only, the model of the exhaustive search
+
+def _three_layouts(m):
+    """ForceLP, the column layout where it applies, and PatternForceLP, for one model."""
+    layouts = [measure.ForceLP(m), PatternForceLP(m)]
+    if measure.ColumnForceLP.applies(m):
+        layouts.append(measure.ColumnForceLP(m))
+    return layouts
+
+
+@pytest.mark.parametrize("settings", [{}, {"sliding_sectors": 3}, {"sliding_sectors": 6, "tangent_rotation_deg": 10}])
+def test_one_patterns_columns_give_the_values_of_both_layouts(settings):
+    """LP (34), its equilibrium at zeta = 0 and its forces on a model holding only the columns a
+    pattern allows: the values of the row layout (and of the column layout where it applies)."""
+    m = model_of(scenario(box_on_floor(
+        [floor_face(), {"name": "wall", "position": [0.5, 0.2, 0.1], "normal": [-1, 0, 0]},
+         {"name": "finger", "position": [-0.5, 0.0, 0.2], "normal": [1, 0, 0], "touches": "finger",
+          "mode": "force", "normal_force": 4.0}], friction=0.6, settings=settings)))
+    layouts = _three_layouts(m)
+    assert len(layouts) == (3 if not settings else 2)
+    rng = np.random.default_rng(7)  # any pattern is an LP (34), kinematically feasible or not
+    patterns = [tuple(int(c) if e else 0 for c, e in zip(rng.integers(0, len(m.sectors) + 1, m.size),
+                                                        ~m.sliding, strict=True)) for _ in range(40)]
+    finite = 0
+    for p in patterns:
+        for lp in layouts:
+            lp.set_pattern(p)
+        for i in range(len(m.directions)):
+            sols = []
+            for lp in layouts:
+                lp.set_direction(i)
+                sols.append(lp.solve("both", certify=False))
+            values = [s.value for s in sols]
+            assert all(abs(v - values[0]) <= 1e-9 * max(1.0, abs(v)) or v == values[0] for v in values), values
+            if np.isfinite(values[0]):
+                finite += 1
+                lp = layouts[1]
+                f = lp.contact_forces(sols[1].x)
+                q = sum(m.wrench_block(k) @ f[k] for k in range(m.size)) + values[1] * lp.directions[i]
+                assert np.abs(q + m.q_known).max() <= 1e-8  # eq. (17) with the disturbance
+        assert len({lp.equilibrium("equilibrium") for lp in layouts}) == 1
+    assert finite > 20
+
+
+def test_cut_cones_are_the_column_layouts_columns():
+    """Where the sectors' boundary rays are edges of the pyramid, a code's cut cone is generated
+    by the columns the column layout allows for it."""
+    m = model_of(load_paper("corner"))
+    layout = measure.ColumnLayout(m)
+    for i in m.eligible:
+        cols = layout.cols_of[i]
+        for code in range(len(m.sectors) + 1):
+            cut = cut_cone(m.edges[i], m.normal[i], m.lines[i], m.signs(code))
+            allowed = layout.vectors[cols[layout.allows(int(i), code)]]
+            assert cut.shape == allowed.shape and np.allclose(np.sort(cut, axis=0), np.sort(allowed, axis=0))
+
+
+def test_a_cut_cone_is_the_part_of_the_pyramid_in_its_sector():
+    """Six sectors of 60 degrees on an eight-edge pyramid (boundary rays not edges): every
+    generator lies in the pyramid and in the sector; the normal and the two boundary rays of
+    the sector, where they cross the pyramid's faces, are generators."""
+    m = model_of(scenario(box_on_floor([floor_face()], settings={"sliding_sectors": 3, "cone_edges": 8})))
+    n, edges, lines = m.normal[0], m.edges[0], m.lines[0]
+    for code in range(1, 7):
+        signs = np.array(m.signs(code), dtype=float)
+        cut = cut_cone(edges, n, lines, signs)
+        assert ((cut @ lines.T) * signs <= 1e-12).all()  # in the sector (eq. 29)
+        for g in cut:  # in the pyramid: a nonnegative combination of its edges
+            assert scipy.optimize.nnls(edges.T, g)[1] <= 1e-9
+        assert np.isclose(cut @ n, 1.0).any() and np.isclose(np.linalg.norm(cut - n, axis=1), 0.0).any()
+        tangential = cut - np.outer(cut @ n, n)
+        on_a_line = (np.abs(tangential @ lines.T) <= 1e-12).any(axis=1) & (np.linalg.norm(tangential, axis=1) > 0.1)
+        assert on_a_line.sum() == 2
+
+
+def test_the_exhaustive_search_gives_every_layouts_values_and_counts():
+    """The exhaustive search on its one-pattern models and on the row layout: the same counts,
+    cells, equilibria and limit."""
+    m = model_of(load_paper("push-two-fingers"))
+    compact, rows = measure.exhaustive(m), measure.exhaustive(m, measure.ForceLP(m))
+    assert compact.counts == rows.counts
+    assert values_equal(compact.minimax, rows.minimax)
+    # directions whose values tie may be critical in either
+    assert values_equal(rows.direction_values[compact.critical_direction], rows.minimax)
+    for a, b in zip(compact.pattern_rows, rows.pattern_rows, strict=True):
+        assert (a.pattern, a.kinematic, a.maximal, a.equilibrium) == (b.pattern, b.kinematic, b.maximal, b.equilibrium)
+        assert a.cells.keys() == b.cells.keys()
+        assert all(values_equal(a.cells[i].value, b.cells[i].value) for i in a.cells)

@@ -2,7 +2,8 @@
 
 The depth-first search of kinematics.enumerate_patterns, with the feasibility LP (28) at every
 pattern and no caches, then LP (34) for every feasible pattern and direction. The reference the
-fast search is tested against.
+fast search is tested against. Each pattern's LPs are solved on a model holding only the columns
+the pattern allows (pattern_lp.py), re-solved for each direction after a change of the zeta column.
 """
 
 from __future__ import annotations
@@ -12,16 +13,18 @@ import numpy as np
 from ..contact_model import ContactModel
 from ..kinematics import enumerate_patterns
 from ..patterns import describe
-from .force_lp import force_lp
+from .force_lp import ForceModel
+from .pattern_lp import PatternForceLP
 from .result import Cell, PatternRow, Result, enumeration_counts, result_of
 
 INF = float("inf")
 
 
-def exhaustive(model: ContactModel) -> Result:
-    """Eq. (33) over every feasible pattern; only each direction's best solution is kept."""
+def exhaustive(model: ContactModel, lp: ForceModel | None = None) -> Result:
+    """Eq. (33) over every feasible pattern; only each direction's best solution is kept. ``lp``
+    is the model of LP (34) to solve on (any layout gives the same values; PatternForceLP when None)."""
     en = enumerate_patterns(model, use_caches=False)
-    lp = force_lp(model)
+    lp = lp if lp is not None else PatternForceLP(model)
     n = len(model.directions)
     maximal = set(en.maximal)
     best = np.full(n, -INF)  # max over the patterns so far, per direction
@@ -49,8 +52,9 @@ def exhaustive(model: ContactModel) -> Result:
     counts = enumeration_counts(en)
     counts["force_lp_solves"] = lp.solves
     counts["lp_solves"] = lp.solves + en.lp_solves
-    x = best_x[crit]
+    x, critical = best_x[crit], en.feasible[int(best_j[crit])]
+    lp.set_pattern(critical)  # x is a point of this pattern's LP
     return result_of(method="paper", search="exhaustive", model=model, minimax=minimax, equilibrium=any_eq,
-                     critical_direction=crit, critical_pattern=en.feasible[int(best_j[crit])],
+                     critical_direction=crit, critical_pattern=critical,
                      critical_forces=lp.contact_forces(x) if x is not None else None, direction_values=best,
                      direction_exact=np.ones(n, bool), counts=counts, pattern_rows=rows)
