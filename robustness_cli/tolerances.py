@@ -51,6 +51,12 @@ DUAL_VALUE_MATCH = 1e-6
 #: A certificate bounds another disturbance direction d only where y_eq . d exceeds this.
 CERTIFICATE_ALPHA = 1e-9
 
+#: The batched simplex of the exhaustive search (measure/batch_lp.py) pivots only on entries above
+#: BATCH_PIVOT, and calls an LP infeasible when phase 1 ends with a sum of artificials above
+#: BATCH_INFEASIBLE (between LP_FEASIBILITY and it, HiGHS decides).
+BATCH_PIVOT = 1e-9
+BATCH_INFEASIBLE = 1e-7
+
 #: A cone edge whose tangential part along a sign line is within SECTOR_EDGE of zero lies on the
 #: sector boundary; the pyramid has a sector's boundary ray when a unit tangential edge is within
 #: SECTOR_EDGE of it (cosine above 1 - SECTOR_EDGE).

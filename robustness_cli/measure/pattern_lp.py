@@ -10,6 +10,8 @@ columns per contact. The exhaustive search solves this LP once per pattern and d
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .. import tolerances
@@ -48,25 +50,31 @@ def cut_cone(edges, normal, lines, signs) -> np.ndarray:
     return np.array(keep)
 
 
-class PatternForceLP(ForceModel):
-    """LP (34) for the current pattern only: a column per generator of each contact's cut cone
-    (:func:`cut_cone`; the edges themselves for a contact in actual sliding), then zeta.
+@dataclass(frozen=True, eq=False)
+class PatternColumns:
+    """The columns of LP (34) that one pattern allows: a column per generator of each contact's cut
+    cone (the edges themselves for a contact in actual sliding)."""
 
-    :meth:`set_pattern` loads the pattern's model, so it takes complete patterns (codes 0 .. 2p,
-    or FREE for a whole cone). Same values as ForceLP and ColumnForceLP, smaller LPs; the duals
-    of a model holding one pattern's columns bound no other pattern, so there is no certificate.
-    """
+    matrix: np.ndarray  # (rows, columns): six rows of equilibrium (17), one per finger in force mode
+    generators: np.ndarray  # (columns, 3): the contact force each column stands for
+    owner: np.ndarray  # (columns,): its contact
+    contacts: int  # M
 
-    def __init__(self, model: ContactModel, primal: bool = False):
-        self.force = np.flatnonzero(model.force_mode)
-        self.rhs = np.concatenate([-model.q_known, model.commanded_force[self.force]])
-        self._blocks = {}  # (contact, code) -> (generators (g, 3), their matrix columns (rows, g))
-        self._pattern = (FREE,) * model.size
-        self.generators = None  # the current pattern's, one row per column
+    def contact_forces(self, k) -> np.ndarray:
+        """f_i for every contact (eq. 2), (M, 3), from the columns' values k."""
+        forces = np.zeros((self.contacts, 3))
+        np.add.at(forces, self.owner, self.generators * np.asarray(k)[: len(self.owner), None])
+        return forces
+
+
+class PatternColumnsOf:
+    """The columns of each pattern of one contact model, their blocks made once per contact and code."""
+
+    def __init__(self, model: ContactModel):
         self.model = model
-        a = self._matrix(self._pattern)
-        rows = np.arange(len(self.rhs))
-        super().__init__(model, a, self.rhs, self.rhs, np.full(a.shape[1], INF), self._cost(a), rows, primal)
+        self.force = np.flatnonzero(model.force_mode)
+        self.rhs = np.concatenate([-model.q_known, model.commanded_force[self.force]])  # b of LP (34)
+        self._blocks = {}  # (contact, code) -> (generators (g, 3), their matrix columns (rows, g))
 
     def _block(self, i: int, code):
         key = (i, code)
@@ -84,13 +92,31 @@ class PatternForceLP(ForceModel):
             self._blocks[key] = (g, a)
         return self._blocks[key]
 
-    def _matrix(self, pattern) -> np.ndarray:
-        """The pattern's matrix (its generators kept in ``generators``, ``owner``); zeta's
-        column zero."""
+    def __call__(self, pattern) -> PatternColumns:
         blocks = [self._block(i, code) for i, code in enumerate(pattern)]
-        self.generators = np.vstack([g for g, _ in blocks])
-        self.owner = np.repeat(np.arange(len(blocks)), [len(g) for g, _ in blocks])
-        return np.hstack([a for _, a in blocks] + [np.zeros((len(self.rhs), 1))])
+        return PatternColumns(np.hstack([a for _, a in blocks]), np.vstack([g for g, _ in blocks]),
+                              np.repeat(np.arange(len(blocks)), [len(g) for g, _ in blocks]), len(blocks))
+
+
+class PatternForceLP(ForceModel):
+    """LP (34) for the current pattern only: its :class:`PatternColumns`, then zeta.
+
+    :meth:`set_pattern` loads the pattern's model, so it takes complete patterns (codes 0 .. 2p,
+    or FREE for a whole cone). Same values as ForceLP and ColumnForceLP, smaller LPs; the duals
+    of a model holding one pattern's columns bound no other pattern, so there is no certificate.
+    """
+
+    def __init__(self, model: ContactModel, primal: bool = False, columns_of: PatternColumnsOf | None = None):
+        self.columns_of = columns_of if columns_of is not None else PatternColumnsOf(model)
+        self.rhs = self.columns_of.rhs
+        self._pattern = (FREE,) * model.size
+        self.columns = self.columns_of(self._pattern)
+        a = self._with_zeta(self.columns)
+        super().__init__(model, a, self.rhs, self.rhs, np.full(a.shape[1], INF), self._cost(a),
+                         np.arange(len(self.rhs)), primal)
+
+    def _with_zeta(self, columns: PatternColumns) -> np.ndarray:
+        return np.hstack([columns.matrix, np.zeros((len(self.rhs), 1))])
 
     @staticmethod
     def _cost(a) -> np.ndarray:
@@ -105,7 +131,8 @@ class PatternForceLP(ForceModel):
             return
         self._pattern = pattern
         direction = self.matrix[:6, self.zeta].copy()
-        a = self._matrix(pattern)
+        self.columns = self.columns_of(pattern)
+        a = self._with_zeta(self.columns)
         self.matrix, self.zeta = a, a.shape[1] - 1
         a[:6, self.zeta] = direction
         col_lower = np.concatenate([np.zeros(self.zeta), [-INF]])
@@ -124,6 +151,4 @@ class PatternForceLP(ForceModel):
 
     def contact_forces(self, x) -> np.ndarray:
         """f_i for every contact (eq. 2), (M, 3)."""
-        forces = np.zeros((self.model.size, 3))
-        np.add.at(forces, self.owner, self.generators * x[: self.zeta, None])
-        return forces
+        return self.columns.contact_forces(x)
