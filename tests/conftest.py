@@ -96,38 +96,39 @@ DASK = ("test_a_cluster_sweep_writes_the_values_of_jobs_1", "test_a_client_stopp
         "test_a_killed_command_line_client", "test_cli_sweep_on_the_cluster", "test_the_api_takes_a_scheduler",
         "test_a_cluster_sweep_into_a_symlink")
 HEAVY = {
-    "exhaustive, sliding_sectors 6": [f"{MODELS}[settings1]"],  # 250 s
-    "exhaustive, refined model": [f"{MODELS}[settings3]"],  # 110 s
-    "corner exhaustive": ["test_paper.py::test_corner_fast_equals_exhaustive",  # 100 s
-                          "test_search.py::test_corner_fast_needs_a_fiftieth_of_the_lps_or_less"],
-    "exhaustive, sliding_sectors 3": [f"{MODELS}[settings0]"],  # 50 s
+    "exhaustive, sliding_sectors 6": [f"{MODELS}[settings1]"],  # 45 s, nearly all the uncached enumeration
     "a Dask cluster": [f"test_sweep_dask.py::{t}" for t in DASK],  # 45 s: one LocalCluster, two workers
-    "corner turned, enumeration": [f"{FLATS}[corner-overrides1]"],
-    "tumbling, independent check": ["test_kinematics.py::test_feasible_set_matches_an_independent_check[tumbling]"],
-    "refined models, three frictions": [f"{NEVER_EXCEED}[settings0]", f"{NEVER_EXCEED}[settings2]"],
-    "tumbling exhaustive at 20": [f"{LIMIT}[exhaustive-tumbling]",
-                                  "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[tumbling",
-                                  "test_search.py::test_direction_values_bound_the_exhaustive_ones",
-                                  "test_search.py::test_fast_search_solves_fewer_lps",
-                                  "test_paper.py::test_tumbling_fast_equals_exhaustive[20]"],  # 25 s
-    "tumbling exhaustive at 4": ["test_paper.py::test_tumbling_fast_equals_exhaustive[4]"],  # 25 s
-    "tumbling exhaustive at 34": ["test_paper.py::test_tumbling_fast_equals_exhaustive[34]"],  # 25 s
+    "exhaustive, refined model": [f"{MODELS}[settings3]"],  # 30 s
     **{f"refined corner at {rot} deg": [f"test_friction_models.py::test_refined_corner_is_finite[{rot}]"]
-       for rot in (5, 10, 20, 45)},  # 18 s each
-    "push-stationary exhaustive": [f"{LIMIT}[exhaustive-push-stationary]",
-                                   "test_measure.py::test_counts_and_rows",
-                                   "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[push-stationary",
-                                   "test_paper.py::test_fast_equals_exhaustive_on_pushing[push-stationary]"],  # 15 s
-    "corner enumeration": ["test_kinematics.py::test_corner_counts_are_known",
+       for rot in (5, 10, 20, 45)},  # 12 s each
+    "refined models, three frictions": [f"{NEVER_EXCEED}[settings0]", f"{NEVER_EXCEED}[settings2]"],  # 12 s
+    "corner turned, enumeration": [f"{FLATS}[corner-overrides1]"],  # 8 s
+    "corner exhaustive": ["test_paper.py::test_corner_fast_equals_exhaustive",  # 7 s
+                          "test_search.py::test_corner_fast_needs_a_fiftieth_of_the_lps_or_less"],
+    "exhaustive, sliding_sectors 3": [f"{MODELS}[settings0]"],  # 6 s
+    "pushing, refined model": ["test_friction_models.py::test_pushing_examples_keep_the_papers_values_with_the_refined",
+                               "test_friction_models.py::test_non_penetration_only_removes_patterns"],  # 6 s
+    "tumbling, independent check": ["test_kinematics.py::test_feasible_set_matches_an_independent_check[tumbling]"],
+    "corner enumeration": ["test_kinematics.py::test_corner_counts_are_known",  # 5 s
                            "test_kinematics.py::test_caches_give_the_same_patterns",
                            "test_kinematics.py::test_infeasible_partial_patterns_prune_their_extensions",
                            "test_kinematics.py::test_search_never_solves_an_extension",
                            f"{FLATS}[corner-overrides0]"],
     "small scenarios, fast and exhaustive": ["test_search.py::test_fast_equals_exhaustive_on_small_scenarios",
-                                             f"{MODELS}[settings2]"],
+                                             f"{MODELS}[settings2]"],  # 5 s
+    "tumbling exhaustive at 20": [f"{LIMIT}[exhaustive-tumbling]",
+                                  "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[tumbling",
+                                  "test_search.py::test_direction_values_bound_the_exhaustive_ones",
+                                  "test_search.py::test_fast_search_solves_fewer_lps",
+                                  "test_paper.py::test_tumbling_fast_equals_exhaustive[20]"],  # 3 s
+    "tumbling exhaustive at 4": ["test_paper.py::test_tumbling_fast_equals_exhaustive[4]"],  # 3 s
+    "tumbling exhaustive at 34": ["test_paper.py::test_tumbling_fast_equals_exhaustive[34]"],  # 3 s
+    "push-stationary exhaustive": [f"{LIMIT}[exhaustive-push-stationary]",
+                                   "test_measure.py::test_counts_and_rows",
+                                   "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[push-stationary",
+                                   "test_paper.py::test_fast_equals_exhaustive_on_pushing[push-stationary]"],  # 1 s
     "the command line's exhaustive search": ["test_cli.py::test_json_and_csv_files"],
-    "pushing, refined model": ["test_friction_models.py::test_pushing_examples_keep_the_papers_values_with_the_refined",
-                               "test_friction_models.py::test_non_penetration_only_removes_patterns"],
+    # last: it reads the four refined corners above, computed by then
     "refined corner, four bases": ["test_friction_models.py::test_refined_corner_is_nearly_independent"],
 }
 

@@ -191,10 +191,10 @@ def test_a_cut_cone_is_the_part_of_the_pyramid_in_its_sector():
 
 
 def test_the_exhaustive_search_gives_every_layouts_values_and_counts():
-    """The exhaustive search on its one-pattern models and on the row layout: the same counts,
-    cells, equilibria and limit."""
-    m = model_of(load_paper("push-two-fingers"))
-    compact, rows = measure.exhaustive(m), measure.exhaustive(m, measure.ForceLP(m))
+    """The exhaustive search (batched, on each pattern's columns) and the same search on the row
+    layout: the same counts, cells, equilibria and limit."""
+    compact = paper_result("push-two-fingers", None, "exhaustive")
+    rows = measure.exhaustive(compact.model, measure.ForceLP(compact.model))
     assert compact.counts == rows.counts
     assert values_equal(compact.minimax, rows.minimax)
     # directions whose values tie may be critical in either

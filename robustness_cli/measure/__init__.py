@@ -3,6 +3,7 @@
     z = min_i max_j z_ij,   z_ij = LP (34) for pattern j along direction l_i            (33)
 
 - force_lp.py: LP (34) in its two layouts (the pattern in row bounds, or in column bounds);
+  pattern_lp.py: on the columns one pattern allows; batch_lp.py: many of those at once;
 - certificates.py, admission.py: dual bounds of solved LPs; which patterns admit a solution;
 - search.py: max over the maximal patterns along one direction, by branch and bound;
 - fast.py: eq. (33) with that search; exhaustive.py: Steps 1 to 4 of Section IV-B as written;
