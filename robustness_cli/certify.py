@@ -142,7 +142,7 @@ def upper_bound(result, evaluations: int, starts: int = 3):
             b.weakest_facets()
         if not b.upper < before:
             break
-    return b.upper, b.upper_l, b.words(), b.evaluations, b.z.lp_solves
+    return b.upper * b.unit, b.upper_l, b.words(), b.evaluations, b.z.lp_solves
 
 
 def first_tiling() -> tuple[np.ndarray, np.ndarray]:
@@ -430,7 +430,9 @@ class _Bracket:
 
     def __init__(self, result, gap, budget, max_seconds):
         self.t0 = time.perf_counter()
-        self.result, self.model = result, result.model
+        self.result, self.si = result, result.model
+        self.model = result.model.dimensionless()  # every LP and facet in the scene's own units
+        self.unit = self.model.units.value / self.si.units.value  # their values times unit: the result's units
         self.gap, self.budget, self.max_seconds = gap, budget, max_seconds
         self.upper, self.upper_l, self.upper_key = INF, None, None
         self.upper_words = None  # the pattern words of upper when it came with the result
@@ -447,7 +449,8 @@ class _Bracket:
             self.pool.add("relaxed", self.z.pattern("relaxed"))
         if res.critical_direction is not None and math.isfinite(res.minimax):  # attained there
             l = np.asarray(res.critical_vector, dtype=float)
-            self.upper, self.upper_l, self.upper_words = float(res.minimax), l / np.linalg.norm(l), res.pattern_words
+            self.upper, self.upper_l, self.upper_words = float(res.minimax) / self.unit, l / np.linalg.norm(l), \
+                res.pattern_words
 
     # -- the upper side --------------------------------------------------------------------
     def exact(self, l):
@@ -516,7 +519,7 @@ class _Bracket:
         if res.status == "no-equilibrium" or res.minimax == -INF:
             return self._finish(None, "not-certifiable",
                                 "no pattern holds the object even without a disturbance: no lower bound exists")
-        if res.critical_direction is not None and res.minimax <= tolerances.value_slack(0.0):
+        if res.critical_direction is not None and res.minimax <= tolerances.value_slack(0.0, res.value_unit):
             self.upper = 0.0
             return self._finish(0.0, "closed", "the value is 0 and an equilibrium exists: no direction is lower")
         dirs, cells = first_tiling()
@@ -706,14 +709,17 @@ class _Bracket:
         gap = _gap(lower, upper) if lower is not None else None
         if status == "closed" and gap is not None and gap > self.gap + tolerances.VALUE_RTOL:
             status = "budget"
+        unit = self.unit
+        upper = upper * unit
+        lower = None if lower is None else lower * unit
         dist = None
         if self.upper_l is not None and math.isfinite(upper):
-            dist = upper * np.linalg.solve(self.model.scaling_factor, self.upper_l)
+            dist = upper * np.linalg.solve(self.si.scaling_factor, self.upper_l)
         z = getattr(self, "z", None)
+        trace = tuple((t, cells, lo * unit, up * unit) for t, cells, lo, up in self.trace)
         return Certified(lower, upper, gap, self.upper_l, dist, self.words() if z else None,
                          self.cells_seen, z.lp_solves if z else 0, time.perf_counter() - self.t0, status, note,
-                         self.gap, self.budget, len(self.pool.ids) if hasattr(self, "pool") else 0,
-                         tuple(self.trace))
+                         self.gap, self.budget, len(self.pool.ids) if hasattr(self, "pool") else 0, trace)
 
 
 def _gap(lower, upper) -> float:

@@ -80,7 +80,7 @@ def refine(result: Result, budget: int = DEFAULT_BUDGET, starts: int = DEFAULT_S
         return done(note="the value is -inf: no direction can be lower")
     if result.status == "no-equilibrium":
         return done(note="no pattern holds the object even without a disturbance: nothing to refine")
-    if original <= value_slack(0.0) and result.status == "ok":
+    if original <= value_slack(0.0, result.value_unit) and result.status == "ok":
         return done(note="the value is 0 and an equilibrium exists: no direction is lower than 0")
     value, l, words, evaluations, lp_solves = certify.upper_bound(result, budget, starts)
     if not value < original or l is None:

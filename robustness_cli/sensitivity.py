@@ -16,13 +16,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import api, output
+from . import api, limits, output
 from .errors import InputError
 from .scenario import with_overrides
 from .tolerances import ABSOLUTE_SPREAD
 
 RELATIVE_SPREAD = 0.01  # values that differ by more than 1% of the largest get a warning
-MAX_ANGLES = 100
+MAX_ANGLES = limits.MAX_BASIS_ANGLES
 
 
 @dataclass(frozen=True)

@@ -4,6 +4,7 @@ scenario builders, and the command line in this process or in a real one."""
 from __future__ import annotations
 
 import hashlib
+import importlib
 import json
 import os
 import pickle
@@ -25,6 +26,7 @@ from robustness_cli.cli import main
 ROOT = Path(__file__).resolve().parent.parent
 PAPER = ROOT / "scenarios" / "paper"
 GEOMETRY = ROOT / "scenarios" / "geometry"
+MESHES = ROOT / "scenarios" / "meshes"
 ROBUSTNESS = Path(sys.executable).with_name("robustness")
 
 
@@ -96,38 +98,38 @@ DASK = ("test_a_cluster_sweep_writes_the_values_of_jobs_1", "test_a_client_stopp
         "test_a_killed_command_line_client", "test_cli_sweep_on_the_cluster", "test_the_api_takes_a_scheduler",
         "test_a_cluster_sweep_into_a_symlink")
 HEAVY = {
-    "exhaustive, sliding_sectors 6": [f"{MODELS}[settings1]"],  # 250 s
-    "exhaustive, refined model": [f"{MODELS}[settings3]"],  # 110 s
-    "corner exhaustive": ["test_paper.py::test_corner_fast_equals_exhaustive",  # 100 s
-                          "test_search.py::test_corner_fast_needs_a_fiftieth_of_the_lps_or_less"],
-    "exhaustive, sliding_sectors 3": [f"{MODELS}[settings0]"],  # 50 s
+    "exhaustive, sliding_sectors 6": [f"{MODELS}[settings1]"],  # 45 s, nearly all the uncached enumeration
     "a Dask cluster": [f"test_sweep_dask.py::{t}" for t in DASK],  # 45 s: one LocalCluster, two workers
-    "corner turned, enumeration": [f"{FLATS}[corner-overrides1]"],
-    "tumbling, independent check": ["test_kinematics.py::test_feasible_set_matches_an_independent_check[tumbling]"],
-    "refined models, three frictions": [f"{NEVER_EXCEED}[settings0]"],
-    "tumbling exhaustive at 20": [f"{LIMIT}[exhaustive-tumbling]",
-                                  "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[tumbling",
-                                  "test_search.py::test_direction_values_bound_the_exhaustive_ones",
-                                  "test_search.py::test_fast_search_solves_fewer_lps",
-                                  "test_paper.py::test_tumbling_fast_equals_exhaustive[20]"],  # 25 s
-    "tumbling exhaustive at 4": ["test_paper.py::test_tumbling_fast_equals_exhaustive[4]"],  # 25 s
-    "tumbling exhaustive at 34": ["test_paper.py::test_tumbling_fast_equals_exhaustive[34]"],  # 25 s
+    "exhaustive, refined model": [f"{MODELS}[settings3]"],  # 30 s
+    "refined models, three frictions": [f"{NEVER_EXCEED}[settings0]"],  # 12 s
     "refined corner, depth-first search": ["test_flats.py::test_refined_corner_equals_the_search"],  # 20 s
     "corner, 3 sectors, depth-first search":
         ["test_flats.py::test_maximal_patterns_equal_the_search_on_the_corner[overrides3]"],  # 18 s
-    "push-stationary exhaustive": [f"{LIMIT}[exhaustive-push-stationary]",
-                                   "test_measure.py::test_counts_and_rows",
-                                   "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[push-stationary",
-                                   "test_paper.py::test_fast_equals_exhaustive_on_pushing[push-stationary]"],  # 15 s
-    "corner enumeration": ["test_kinematics.py::test_corner_counts_are_known",
+    "corner turned, enumeration": [f"{FLATS}[corner-overrides1]"],  # 8 s
+    "corner exhaustive": ["test_paper.py::test_corner_fast_equals_exhaustive",  # 7 s
+                          "test_search.py::test_corner_fast_needs_a_fiftieth_of_the_lps_or_less"],
+    "exhaustive, sliding_sectors 3": [f"{MODELS}[settings0]"],  # 6 s
+    "non-penetration, depth-first search": ["test_friction_models.py::test_non_penetration_only_removes_patterns"],
+    "tumbling, independent check": ["test_kinematics.py::test_feasible_set_matches_an_independent_check[tumbling]"],
+    "corner enumeration": ["test_kinematics.py::test_corner_counts_are_known",  # 5 s
                            "test_kinematics.py::test_caches_give_the_same_patterns",
                            "test_kinematics.py::test_infeasible_partial_patterns_prune_their_extensions",
                            "test_kinematics.py::test_search_never_solves_an_extension",
                            f"{FLATS}[corner-overrides0]"],
     "small scenarios, fast and exhaustive": ["test_search.py::test_fast_equals_exhaustive_on_small_scenarios",
-                                             f"{MODELS}[settings2]"],
+                                             f"{MODELS}[settings2]"],  # 5 s
+    "tumbling exhaustive at 20": [f"{LIMIT}[exhaustive-tumbling]",
+                                  "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[tumbling",
+                                  "test_search.py::test_direction_values_bound_the_exhaustive_ones",
+                                  "test_search.py::test_fast_search_solves_fewer_lps",
+                                  "test_paper.py::test_tumbling_fast_equals_exhaustive[20]"],  # 3 s
+    "tumbling exhaustive at 4": ["test_paper.py::test_tumbling_fast_equals_exhaustive[4]"],  # 3 s
+    "tumbling exhaustive at 34": ["test_paper.py::test_tumbling_fast_equals_exhaustive[34]"],  # 3 s
+    "push-stationary exhaustive": [f"{LIMIT}[exhaustive-push-stationary]",
+                                   "test_measure.py::test_counts_and_rows",
+                                   "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[push-stationary",
+                                   "test_paper.py::test_fast_equals_exhaustive_on_pushing[push-stationary]"],  # 1 s
     "the command line's exhaustive search": ["test_cli.py::test_json_and_csv_files"],
-    "non-penetration, depth-first search": ["test_friction_models.py::test_non_penetration_only_removes_patterns"],
 }
 
 
@@ -218,6 +220,103 @@ def error_of(text, overrides=()) -> robustness_cli.InputError:
 
 
 # --------------------------------------------------------------------------------------------
+# optional extras
+
+def in_ci() -> bool:
+    return os.environ.get("CI") == "true"
+
+
+def require_extra(module: str, extra: str):
+    """The module of an optional extra: skipped with a reason when it is missing, except in CI."""
+    if in_ci():
+        return importlib.import_module(module)  # CI installs every extra: missing is a failure
+    return pytest.importorskip(module, reason=f"needs the {extra} extra: pip install 'robustness-cli[{extra}]'")
+
+
+# --------------------------------------------------------------------------------------------
+# every JSON output of a command is checked against its JSON Schema (robustness_cli/schemas.py)
+
+#: the schema of each command's --json output
+OUTPUT_SCHEMAS = {"run": "result", "check": "check"}
+_VALIDATORS: dict = {}
+#: (command, schema) of every output checked so far in this process: tests can see the check ran
+SCHEMA_CHECKED: list = []
+
+
+def schema_validator(name: str):
+    """A jsonschema validator of the schema ``name``; None when jsonschema (the test extra) is missing,
+    outside CI (where a missing test dependency is a failure)."""
+    if name not in _VALIDATORS:
+        try:
+            import jsonschema
+        except ImportError:
+            if in_ci():
+                raise
+            _VALIDATORS[name] = None
+        else:
+            from robustness_cli import schemas
+
+            _VALIDATORS[name] = jsonschema.Draft202012Validator(schemas.SCHEMAS[name]())
+    return _VALIDATORS[name]
+
+
+def schema_errors(doc, name: str) -> list:
+    """What the schema ``name`` finds wrong with ``doc``: "path: message" lines (empty when valid)."""
+    v = schema_validator(name)
+    if v is None:
+        return []
+    return [f"{'/'.join(str(p) for p in e.absolute_path) or '(top)'}: {e.message}"
+            for e in sorted(v.iter_errors(doc), key=lambda e: list(map(str, e.absolute_path)))]
+
+
+def _json_target(args, cwd):
+    """(schema name, "-" or the path of the --json output) of a run or check command, or None."""
+    args = [str(a) for a in args]
+    if not args or args[0] not in OUTPUT_SCHEMAS or "--json" not in args[:-1]:
+        return None
+    target = args[args.index("--json") + 1]
+    return OUTPUT_SCHEMAS[args[0]], target if target == "-" else (Path(target) if cwd is None else Path(cwd) / target)
+
+
+def _stamp(path):
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return st.st_ino, st.st_mtime_ns, st.st_size
+
+
+class JsonOutput:
+    """The --json output a command is about to write, checked against its schema once it has run."""
+
+    def __init__(self, args, cwd=None):
+        self.args = [str(a) for a in args]
+        self.target = _json_target(args, cwd)
+        self.before = _stamp(self.target[1]) if self.target and self.target[1] != "-" else None
+
+    def check(self, returncode: int, stdout: str) -> None:
+        """Validate it when the command succeeded (or only its check failed) and wrote it: standard
+        output, or a regular file this command wrote (not an earlier file that a failed write left)."""
+        if self.target is None or returncode not in (0, 1):
+            return
+        name, where = self.target
+        if where == "-":
+            text = stdout
+        else:
+            if not where.is_file() or where.resolve().parts[1:2] in (("proc",), ("dev",)) \
+                    or _stamp(where) == self.before:
+                return  # a descriptor or device, or an earlier file that a failed write left
+            text = where.read_text()
+        if returncode == 1 and not text.strip():
+            return
+        errors = schema_errors(strict_json(text), name)
+        assert not errors, (f"{' '.join(self.args)}: the JSON output does not match the {name} schema:\n"
+                            + "\n".join(errors[:10]))
+        if schema_validator(name) is not None:
+            SCHEMA_CHECKED.append((self.args[0], name))
+
+
+# --------------------------------------------------------------------------------------------
 # the command line
 
 @dataclass
@@ -233,6 +332,7 @@ def invoke(*args, cwd=None) -> Ran:
     """The ``robustness`` command in this process (click's CliRunner). An exception that escapes
     the command is written to stderr as a traceback, as a real process would."""
     old = os.getcwd()
+    output = JsonOutput(args, cwd)
     try:
         if cwd is not None:
             os.chdir(cwd)
@@ -242,6 +342,7 @@ def invoke(*args, cwd=None) -> Ran:
     stderr = res.stderr
     if res.exception is not None and not isinstance(res.exception, SystemExit):
         stderr += "Traceback (most recent call last):\n" + "".join(traceback.format_exception(res.exception))
+    output.check(res.exit_code, res.stdout)
     return Ran(res.exit_code, res.stdout, stderr)
 
 
@@ -250,8 +351,11 @@ def run_cli(*args, cwd=None, timeout=600) -> subprocess.CompletedProcess:
     at C level, so only a subprocess proves standard output clean; real exit statuses)."""
     exe = [str(ROBUSTNESS)] if ROBUSTNESS.exists() else [sys.executable, "-m", "robustness_cli"]
     env = dict(os.environ, PYTHONWARNINGS="ignore")
-    return subprocess.run(exe + [str(a) for a in args], capture_output=True, text=True, cwd=cwd,
+    output = JsonOutput(args, cwd)
+    proc = subprocess.run(exe + [str(a) for a in args], capture_output=True, text=True, cwd=cwd,
                           timeout=timeout, env=env)
+    output.check(proc.returncode, proc.stdout)
+    return proc
 
 
 def _no_constants(name):

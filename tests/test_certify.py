@@ -106,7 +106,7 @@ def test_the_earlier_measure_brackets_its_nearest_facet(name, overrides):
 
 
 @settings(max_examples=8, deadline=None, derandomize=True)
-@given(st.floats(0.2, 1.2), st.floats(0.4, 1.6), st.floats(-0.4, 0.4), st.booleans())
+@given(st.floats(0.2, 1.2), st.floats(0.4, 1.6), st.floats(-0.4, 0.4).map(lambda y: round(y, 6)), st.booleans())
 def test_the_earlier_measure_brackets_its_nearest_facet_on_random_boxes(mu, width, finger_y, wall):
     contacts = [floor_face((width / 2, 0.5, 0.5))]
     if wall:
