@@ -24,6 +24,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
+import certify_bench  # noqa: E402
 from scaling import LAYOUTS, box_scenario  # noqa: E402
 
 from robustness_cli import contact_model, kinematics, measure, scenario  # noqa: E402
@@ -296,6 +297,14 @@ def main():
           *table(["contacts", "layout", "maximal patterns", "cells examined", "value", "fast LPs",
                   "enumeration s", "search s", "fast s", "peak RSS MB", "exhaustive LPs", "exhaustive s",
                   "same value", "same as earlier"], rows)])
+
+    # 5. the minimum over every direction: --certify on the paper's scenarios
+    limit = 5.0 if args.quick else 60.0
+    show(["## The minimum over every direction: `--certify`", "",
+          "The 76-direction value of eq. (33), the `--refine` value (its default budget of 300 evaluations) and "
+          f"the bracket of `--certify` at the default gap of 1%, each run limited to {limit:g} s; the gap reached "
+          "after 5, 20 and 60 s is read from the run's trace (benchmarks/certify_bench.py).", "",
+          *table(certify_bench.HEADER, certify_bench.rows(limit))])
 
     Path(args.out).write_text("\n".join(report) + "\n")
     print(f"written to {args.out}")

@@ -29,9 +29,9 @@ from .arrangements import complements
 from .contact_model import ContactModel
 from .geometry import skew
 from .lp import OPTIMAL, LinearProgram
+from .patterns import FREE
 
 INF = float("inf")
-FREE = -1  # the code of a contact that keeps its whole cone (the earlier measure of reference [10])
 
 
 @dataclass(frozen=True, eq=False)
