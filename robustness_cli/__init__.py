@@ -8,7 +8,8 @@ disturbance direction, and min over directions of max over patterns (eq. 33).
     result.robustness   # 0.882
 """
 
-from .api import evaluate, load_scenario, scenario_from_dict
+from .api import certify_minimum, evaluate, load_scenario, scenario_from_dict
+from .certify import Certified
 from .errors import InputError, OutputError
 from .lp import SolverError
 from .measure import Result
@@ -16,5 +17,5 @@ from .scenario import Scenario, with_overrides
 
 __version__ = "0.1.0"
 
-__all__ = ["evaluate", "load_scenario", "scenario_from_dict", "with_overrides", "Result", "Scenario",
-           "InputError", "OutputError", "SolverError", "__version__"]
+__all__ = ["evaluate", "certify_minimum", "load_scenario", "scenario_from_dict", "with_overrides", "Result",
+           "Scenario", "Certified", "InputError", "OutputError", "SolverError", "__version__"]

@@ -28,3 +28,12 @@ def evaluate(scenario: Scenario, method: str | None = None, search: str | None =
         raise
     result.scenario = scenario
     return result
+
+
+def certify_minimum(result: measure.Result, gap: float = 0.01, budget: int = 20_000_000,
+                    max_seconds: float | None = None):
+    """The minimum over every unit direction of the measure ``result`` was computed with, between
+    a proven lower and an attained upper bound (certify.Certified); ``result`` is unchanged."""
+    from . import certify
+
+    return certify.certify(result, gap, budget, max_seconds)

@@ -204,3 +204,10 @@ def test_sweep_certify_columns_and_the_plot_band(tmp_path):
 
     info = plotting.plot(str(out), str(tmp_path / "s.png"))
     assert info["bands"] == 1
+
+
+def test_the_python_api_brackets_the_minimum():
+    res = paper_result("push-two-fingers")
+    c = robustness_cli.certify_minimum(res, gap=0.05)
+    assert isinstance(c, robustness_cli.Certified) and c.status == "closed" and c.target_gap == 0.05
+    assert c.lower <= c.upper <= res.minimax and res.minimax == paper_result("push-two-fingers").minimax
