@@ -193,7 +193,9 @@ def _unique_facets(normals, offsets):
     """One row per facet: qhull's triangulation repeats a facet for each of its triangles."""
     if not len(offsets):
         return normals, offsets
-    key = np.round(np.column_stack([normals, offsets]) / tolerances.FACET_MERGE).astype(np.int64)
+    # float keys: an offset far from the unit (a facet whose normal was nearly all homogenising
+    # coordinates) would overflow an integer; such repeats are merged only where rounding agrees
+    key = np.round(np.column_stack([normals, offsets]) / tolerances.FACET_MERGE)
     _, first = np.unique(key, axis=0, return_index=True)
     first = np.sort(first)
     return normals[first], offsets[first]
