@@ -47,31 +47,122 @@ class Certificate:
 
 
 class Certificates:
-    """Dual bounds from solved LPs (34), applied to every maximal pattern and direction."""
+    """Dual bounds from solved LPs (34), applied to every maximal pattern and direction.
+
+    Which patterns a certificate covers is one row of bits (bit j for pattern j), found from the
+    bit rows of the patterns with code c at contact i; the rows, the multipliers and the values
+    are arrays grown by doubling, so adding a certificate costs one row, not a new stack.
+    """
 
     def __init__(self, directions, codes):
         self.directions = directions  # R^(-1/2) l_i of the direction set
         self.codes = np.asarray(codes)  # (P, M): the maximal patterns
         self.count = len(self.codes)
+        self.words = -(-self.count // 64)  # uint64 words per row of bits
+        contacts = self.codes.shape[1] if self.codes.ndim == 2 else 0
+        width = int(self.codes.max()) + 1 if self.codes.size else 0
+        # with_code[i, c]: the patterns with code c at contact i; present[i, c]: there are some
+        self.with_code = np.zeros((contacts, width, self.words), dtype=np.uint64)
+        for c in range(width):
+            self.with_code[:, c] = _bit_columns(self.codes == c, self.words)
+        self.present = self.with_code.any(axis=2)
+        self.every = _mask_tail(np.full(self.words, np.uint64(2**64 - 1)), self.count)  # all patterns
+        self.size = 0  # certificates held
         self.eq = np.zeros((0, 6))
         self.value = np.zeros(0)
-        self.covers = np.zeros((0, self.count), dtype=bool)
+        self.cover_bits = np.zeros((0, self.words), dtype=np.uint64)
         # upper bound on max_j z_ij per direction of the set, from certificates covering every pattern
         self.global_bound = np.full(len(directions), INF)
 
+    def _grow(self) -> None:
+        capacity = max(16, 2 * len(self.value))
+        self.eq = np.concatenate([self.eq, np.zeros((capacity - len(self.eq), 6))])
+        self.value = np.concatenate([self.value, np.zeros(capacity - len(self.value))])
+        self.cover_bits = np.concatenate(
+            [self.cover_bits, np.zeros((capacity - len(self.cover_bits), self.words), dtype=np.uint64)])
+
+    def covering(self, cert: Certificate) -> np.ndarray:
+        """The patterns ``cert`` covers, as a row of bits: those with no code it does not admit."""
+        width = self.with_code.shape[1]
+        refused = ~cert.admits[:, :width] & self.present
+        missed = np.bitwise_or.reduce(self.with_code[refused], axis=0) if refused.any() else np.zeros(
+            self.words, dtype=np.uint64)
+        return _mask_tail(~missed, self.count)
+
+    def covers(self, k: int = -1) -> np.ndarray:
+        """(P,) bool: the patterns certificate ``k`` (default the most recent) covers."""
+        k = k % self.size
+        return _bools(self.cover_bits[k], self.count)
+
     def add(self, cert: Certificate) -> None:
-        covers = cert.covers(self.codes)
-        self.eq = np.vstack([self.eq, cert.y_eq])
-        self.value = np.append(self.value, cert.value)
-        self.covers = np.vstack([self.covers, covers])
-        if covers.all():
+        if self.size == len(self.value):
+            self._grow()
+        bits = self.covering(cert)
+        k = self.size
+        self.eq[k], self.value[k], self.cover_bits[k] = cert.y_eq, cert.value, bits
+        self.size += 1
+        if np.array_equal(bits, self.every):
             np.minimum(self.global_bound, cert.along(self.directions), out=self.global_bound)
 
-    def bounds(self, direction, last: bool = False) -> np.ndarray:
-        """Upper bound on z_ij for every pattern j along one disturbance direction R^(-1/2) l_i
-        (from the most recent certificate only, with ``last``)."""
-        rows = slice(-1, None) if last else slice(None)
-        eq, value, covers = self.eq[rows], self.value[rows], self.covers[rows]
-        if not len(value):
-            return np.full(self.count, INF)
-        return np.where(covers, _scaled(value, eq @ direction)[:, None], INF).min(axis=0)
+    def lower(self, bound, direction) -> np.ndarray:
+        """``bound`` (per pattern, along ``direction``) lowered in place by the most recent
+        certificate."""
+        if self.size:
+            k = self.size - 1
+            s = float(_scaled(self.value[k : k + 1], self.eq[k : k + 1] @ direction)[0])
+            if s < INF:
+                np.minimum(bound, s, out=bound, where=_bools(self.cover_bits[k], self.count))
+        return bound
+
+    def bounds(self, direction) -> np.ndarray:
+        """Upper bound on z_ij for every pattern j along one disturbance direction R^(-1/2) l_i:
+        the least bound among the certificates covering j.
+
+        Certificates in increasing order of their bound along the direction; a running OR of
+        their rows of bits; each pattern's first certificate by a binary search on it."""
+        bound = np.full(self.count, INF)
+        s = _scaled(self.value[: self.size], self.eq[: self.size] @ direction)
+        useful = np.flatnonzero(s < INF)
+        if not len(useful) or not self.count:
+            return bound
+        order = useful[np.argsort(s[useful], kind="stable")]
+        ranked = np.append(s[order], INF)
+        seen = np.bitwise_or.accumulate(self.cover_bits[order], axis=0)  # (k, words)
+        rows = len(order)
+        j = np.arange(self.count)
+        word, bit = j >> 6, (j & 63).astype(np.uint64)
+        flat = seen.ravel()
+        lo = np.zeros(self.count, dtype=np.intp)
+        hi = np.full(self.count, rows, dtype=np.intp)
+        # the patterns no certificate covers keep +inf; the others search [0, rows - 1]
+        covered = (flat[(rows - 1) * self.words + word] >> bit) & np.uint64(1) == 1
+        hi[covered] = rows - 1
+        lo[~covered] = rows
+        for _ in range(int(rows).bit_length()):
+            mid = (lo + hi) >> 1
+            hit = (flat[np.minimum(mid, rows - 1) * self.words + word] >> bit) & np.uint64(1) == 1
+            open_ = lo < hi
+            hi = np.where(open_ & hit, mid, hi)
+            lo = np.where(open_ & ~hit, mid + 1, lo)
+        return ranked[lo]
+
+
+def _bit_columns(bools, words) -> np.ndarray:
+    """The columns of booleans (P, R) as R rows of uint64 words, bit j for row j."""
+    bools = np.asarray(bools, dtype=bool)
+    out = np.zeros((words * 64 // 8, bools.shape[1]), dtype=np.uint8)
+    out[: -(-len(bools) // 8)] = np.packbits(bools, axis=0, bitorder="little")
+    return np.ascontiguousarray(out.T).view(np.uint64)
+
+
+def _bools(bits, count) -> np.ndarray:
+    """A row of uint64 words back as ``count`` booleans."""
+    return np.unpackbits(bits.view(np.uint8), count=count, bitorder="little").view(bool)
+
+
+def _mask_tail(bits, count) -> np.ndarray:
+    """``bits`` with the bits at and beyond ``count`` cleared."""
+    bits = bits.copy()
+    if count % 64:
+        bits[-1] &= np.uint64((1 << (count % 64)) - 1)
+    return bits

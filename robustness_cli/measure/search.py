@@ -15,7 +15,7 @@ import numpy as np
 
 from ..contact_model import ContactModel
 from ..kinematics import maximal_patterns
-from ..patterns import code_bits, code_set, describe
+from ..patterns import code_set, describe
 from ..tolerances import beats, value_slack
 from .admission import Admission
 from .certificates import Certificates
@@ -73,7 +73,7 @@ class PatternSearch:
         self.enumeration = maximal_patterns(model)
         self.patterns = list(self.enumeration.maximal)
         self.codes = np.array(self.patterns, dtype=np.int8).reshape(len(self.patterns), model.size)
-        self.code_bits = code_bits(self.codes)  # bit c for code c
+        self.code_bits = _code_bits(self.codes, 1 + len(model.sectors))  # bit c for code c
         self.eligible = np.flatnonzero(~model.sliding)
         if ColumnForceLP.applies(model):
             layout = ColumnLayout(model)  # shared by the three models
@@ -84,8 +84,8 @@ class PatternSearch:
             self.probe_lp = ColumnForceLP(model, least_friction=weights, layout=layout)
         else:
             self.lp, self.winner_lp, self.probe_lp = ForceLP(model), ForceLP(model), None
-        self.admission = Admission(model, self.patterns)
-        self.certs = Certificates(self.lp.directions, self.codes.astype(np.intp))
+        self.admission = Admission(model, self.codes)
+        self.certs = Certificates(self.lp.directions, self.codes)
         self.cells = {j: {} for j in range(len(self.patterns))}  # pattern -> direction -> Cell
         self.relaxed_cells = {}  # direction -> Cell of the root relaxation
         self.last_win = np.zeros(len(self.patterns))  # larger: won more recently
@@ -133,6 +133,22 @@ class PatternSearch:
         """The same along a unit 6-vector l of the sphere of eq. (35): direction R^(-1/2) l."""
         d = np.linalg.solve(self.model.scaling_factor, np.asarray(l, dtype=float))
         return self.direction(d, cap)
+
+
+def _code_bits(codes, width: int) -> np.ndarray:
+    """Bit c for code c (codes 0 .. width - 1), in the smallest unsigned type that holds them."""
+    dtype = next(t for t in (np.uint8, np.uint16, np.uint32, np.uint64) if np.iinfo(t).bits >= width)
+    return np.left_shift(dtype(1), codes.astype(dtype))
+
+
+def _bit_counts(bits) -> np.ndarray:
+    """How many bits are set in each (small, non-negative) integer."""
+    bits = np.asarray(bits, dtype=np.int64)
+    count = np.zeros(bits.shape, dtype=np.int64)
+    while bits.any():
+        count += bits & 1
+        bits = bits >> 1
+    return count
 
 
 class DirectionSearch:
@@ -186,7 +202,7 @@ class DirectionSearch:
         if cert is not None:
             self.ps.certs.add(cert)
             if self._bound is not None:
-                self._bound = np.minimum(self._bound, self.ps.certs.bounds(self.vector, last=True))
+                self.ps.certs.lower(self._bound, self.vector)
 
     @property
     def bound(self) -> np.ndarray:
@@ -229,16 +245,19 @@ class DirectionSearch:
 
     def _split(self, group, x):
         """Split a group on one contact where its patterns differ."""
-        g = self.ps.codes[group]
-        differ = [k for k in self.ps.eligible if not (g[:, k] == g[0, k]).all()]
+        eligible = self.ps.eligible
+        present = np.bitwise_or.reduce(self.ps.code_bits[group][:, eligible], axis=0)
+        kinds = _bit_counts(present)  # how many codes each eligible contact has in the group
+        differ = eligible[kinds > 1]
         if x is not None:
             phi = self.ps.lp.friction(x)
-            violated = (~self.ps.admission.holds(phi, group)).sum(axis=0)
-            k = max(differ, key=lambda k: violated[k])
+            score = (~self.ps.admission.holds(phi, group)).sum(axis=0)[differ]
         else:
-            k = max(differ, key=lambda k: len(set(g[:, k].tolist())))
-        codes, first = np.unique(g[:, k], return_index=True)
-        return [group[g[:, k] == c] for c in codes[np.argsort(first)]]  # in order of appearance
+            score = kinds[kinds > 1]
+        k = int(differ[np.argmax(score)])  # the first of the highest
+        column = self.ps.codes[group, k]
+        codes, first = np.unique(column, return_index=True)
+        return [group[column == c] for c in codes[np.argsort(first)]]  # in order of appearance
 
     def _may_reach(self) -> np.ndarray:
         """Which patterns are unsolved and not bounded below Z by the certificates."""
