@@ -111,7 +111,7 @@ class Certificates:
             k = self.size - 1
             s = float(_scaled(self.value[k : k + 1], self.eq[k : k + 1] @ direction)[0])
             if s < INF:
-                np.minimum(bound, s, out=bound, where=_bools(self.cover_bits[k], self.count))
+                bound[_bools(self.cover_bits[k], self.count) & (bound > s)] = s
         return bound
 
     def bounds(self, direction) -> np.ndarray:
