@@ -4,10 +4,12 @@ benchmarks/bench.py)."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from conftest import box_on_floor, floor_face, load_paper, model_of, paper_result, scenario
 
 from robustness_cli import evaluate, measure, tolerances
+from robustness_cli.measure import search as search_module
 from robustness_cli.tolerances import values_equal
 
 TILT_20 = (("object.pose.angle_deg", 20),)  # the same key as test_paper's, so each run happens once
@@ -107,3 +109,110 @@ def test_an_admitted_least_friction_point_attains_z():
                 assert lp.solve("admitted").value >= z - 1e-7 * z
             admitted += len(hits) > 0
     assert admitted >= 10
+
+
+class DenseCertificates:
+    """The certificates' bookkeeping done plainly: a (certificates, patterns) table of booleans
+    restacked per certificate, bounds as the minimum over it (the reference for certificates.py)."""
+
+    def __init__(self, directions, codes):
+        self.directions, self.codes = directions, np.asarray(codes, dtype=np.intp)
+        self.eq, self.value = np.zeros((0, 6)), np.zeros(0)
+        self.table = np.zeros((0, len(self.codes)), dtype=bool)
+        self.global_bound = np.full(len(directions), np.inf)
+
+    def add(self, cert):
+        covers = cert.covers(self.codes)
+        self.eq, self.value = np.vstack([self.eq, cert.y_eq]), np.append(self.value, cert.value)
+        self.table = np.vstack([self.table, covers])
+        if covers.all():
+            np.minimum(self.global_bound, cert.along(self.directions), out=self.global_bound)
+
+    def _bounds(self, direction, rows):
+        if not len(self.value[rows]):
+            return np.full(len(self.codes), np.inf)
+        alpha = self.eq[rows] @ direction
+        scaled = np.divide(self.value[rows], alpha, out=np.full(alpha.shape, np.inf),
+                           where=alpha > tolerances.CERTIFICATE_ALPHA)
+        return np.where(self.table[rows], scaled[:, None], np.inf).min(axis=0)
+
+    def bounds(self, direction):
+        return self._bounds(direction, slice(None))
+
+    def lower(self, bound, direction):
+        np.minimum(bound, self._bounds(direction, slice(-1, None)), out=bound)
+        return bound
+
+
+def _random_certificate(rng, contacts, width):
+    admits = rng.random((contacts, width)) < 0.8
+    admits[rng.random(contacts) < 0.6] = True  # most contacts need nothing of the pattern
+    return measure.Certificate(float(rng.normal(2.0, 1.0)), rng.normal(size=6), admits)
+
+
+@pytest.mark.parametrize("count", [0, 1, 63, 64, 65, 300])
+def test_certificates_match_the_dense_table(count):
+    """Rows of bits, arrays grown in place, the running OR and its binary search give the dense
+    table's covers and bounds, to the last bit, for pattern counts on and off the word size."""
+    rng = np.random.default_rng(count)
+    contacts, width = 7, 5
+    codes = rng.integers(0, width, size=(count, contacts)).astype(np.int8)
+    directions = rng.normal(size=(9, 6))
+    bits, dense = measure.Certificates(directions, codes), DenseCertificates(directions, codes)
+    lowered = {}  # direction -> (bounds lowered by each later certificate, the same by the reference)
+    for k in range(40):
+        cert = _random_certificate(rng, contacts, width)
+        if k % 13 == 5:
+            cert = measure.Certificate(cert.value, cert.y_eq, np.ones((contacts, width), dtype=bool))
+        bits.add(cert)
+        dense.add(cert)
+        assert np.array_equal(bits.covers(), cert.covers(codes))
+        for i, (ours, theirs) in lowered.items():
+            bits.lower(ours, directions[i])
+            dense.lower(theirs, directions[i])
+        if k % 10 == 0:
+            lowered[k // 10] = (bits.bounds(directions[k // 10]), dense.bounds(directions[k // 10]))
+        if k % 7 == 0 or k == 39:
+            for d in directions:
+                assert np.array_equal(bits.bounds(d), dense.bounds(d))
+    assert np.array_equal(bits.global_bound, dense.global_bound)
+    for i, (ours, theirs) in lowered.items():
+        assert np.array_equal(ours, theirs)
+        # lowering one certificate at a time is the full bound (up to the rounding of y . d)
+        assert np.allclose(ours, dense.bounds(directions[i]), rtol=1e-12, atol=0)
+    if count:
+        assert np.isfinite(dense.bounds(directions[0])).any()  # the comparison saw finite bounds
+
+
+def _wall(x, name="wall"):
+    return {"name": name, "face": [[x, 0.5, 0.5], [x, -0.5, 0.5], [x, -0.5, -0.5], [x, 0.5, -0.5]],
+            "normal": [-1, 0, 0]}
+
+
+@pytest.mark.parametrize("data", [
+    box_on_floor([floor_face(), _wall(0.5)], friction=0.8, settings={"directions": "paper76"}),
+    box_on_floor([floor_face(), _wall(0.5)], friction=0.3, settings={"directions": "paper76"}),
+])
+def test_fast_search_with_dense_certificates_is_the_same(data, monkeypatch):
+    """The search with certificates.py and with the dense reference: the same value, direction
+    values, exactness, critical pattern and LP counts."""
+    model = model_of(scenario(data))
+    fast = measure.evaluate(model, "paper", "fast")
+    monkeypatch.setattr(search_module, "Certificates", DenseCertificates)
+    reference = measure.evaluate(model, "paper", "fast")
+    assert fast.counts == reference.counts
+    assert fast.minimax == reference.minimax and fast.status == reference.status
+    assert np.array_equal(fast.direction_values, reference.direction_values)
+    assert np.array_equal(fast.direction_exact, reference.direction_exact)
+    assert fast.critical_pattern == reference.critical_pattern
+    assert fast.counts["maximal_patterns"] > 100 and fast.counts["force_lp_solves"] > 20
+
+
+def test_fast_search_with_dense_certificates_on_the_corner(monkeypatch):
+    model = paper_result("corner", None, None, (("friction", 0.8),)).model
+    fast = measure.evaluate(model, "paper", "fast")
+    monkeypatch.setattr(search_module, "Certificates", DenseCertificates)
+    reference = measure.evaluate(model, "paper", "fast")
+    assert fast.counts == reference.counts
+    assert fast.minimax == reference.minimax
+    assert np.array_equal(fast.direction_values, reference.direction_values)
