@@ -11,7 +11,7 @@ class Admission:
     """The sign constraints of a list of patterns, tested at once against friction components."""
 
     def __init__(self, model, patterns):
-        self.codes = np.array(patterns, dtype=np.intp).reshape(len(patterns), model.size)
+        self.codes = np.asarray(patterns, dtype=np.int8).reshape(len(patterns), model.size)
         self.sector_signs = np.array(model.sectors, dtype=np.int8).reshape(len(model.sectors), model.line_count)
         self.sliding = model.sliding
         self.width = 1 + len(model.sectors)  # codes 0..2p
@@ -19,7 +19,9 @@ class Admission:
         # the LPs' units): its rounding noise too, so the slack's floor is min(1, mu_i) (1 for mu_i = 0)
         mu = np.asarray(model.friction if model.friction is not None else np.ones(model.size), dtype=float)
         self.floor = np.where(mu > 0, np.minimum(1.0, mu), 1.0)[:, None]
-        self.flat = np.arange(model.size)[None, :] * self.width + self.codes  # into code_holds(...).ravel()
+        # into code_holds(...).ravel(), in the smallest type that indexes it
+        index = np.int16 if model.size * self.width <= np.iinfo(np.int16).max else np.int32
+        self.flat = (np.arange(model.size, dtype=index) * index(self.width))[None, :] + self.codes.astype(index)
 
     def code_holds(self, friction) -> np.ndarray:
         """(contacts, codes): does code c's constraint hold at contact i's friction components?
