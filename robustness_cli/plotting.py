@@ -190,7 +190,12 @@ def plot(csv_path, out_path, x=None, title=None, dpi=150, labels=None) -> dict:
     if title:
         ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
+    handles, labels = ax.get_legend_handles_labels()
+    if len(handles) > 3:  # below the axes, where it hides neither curves nor bands
+        fig.set_figheight(fig.get_figheight() + 0.17 * len(handles))
+        fig.legend(handles, labels, fontsize=8, loc="outside lower center", frameon=False)
+    else:
+        ax.legend(fontsize=8, loc="best")
     save_figure(fig, out_path, dpi)
     plt.close(fig)
     return {"x": xcol, "series": len(data), "unbounded": n_unbounded, "other": n_other, "bands": n_bands}
