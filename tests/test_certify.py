@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import warnings
 
 import numpy as np
 import pytest
@@ -213,12 +212,3 @@ def test_the_python_api_brackets_the_minimum():
     assert isinstance(c, robustness_cli.Certified) and c.status == "closed" and c.target_gap == 0.05
     assert c.lower <= c.upper <= res.minimax and res.minimax == paper_result("push-two-fingers").minimax
 
-
-def test_facets_far_from_the_unit_give_no_warning():
-    """Tumbling at 16 degrees has facets with offsets near 1e11 (normals nearly all in the
-    homogenising coordinates of the force finger): merged without overflow or warning."""
-    res = paper_result("tumbling", overrides=(("object.pose.angle_deg", 16),))
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        c = certify.certify(res, gap=0.05)
-    assert c.status == "closed" and c.lower <= c.upper <= res.minimax

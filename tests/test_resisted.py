@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 from conftest import load_paper, model_of
@@ -73,3 +75,20 @@ def test_a_cone_with_every_direction_has_no_facet():
     g = np.vstack([np.eye(6), -np.eye(6)])
     assert len(resisted.cone_facets(g)) == 0
     assert resisted.cone_facets(np.eye(6)[:5]) is None  # not full-dimensional
+
+
+def test_facets_far_from_the_unit_are_merged_without_overflow():
+    """Tumbling at 16 degrees has patterns with facets whose offsets are near 1e11 (normals
+    nearly all in the force finger's homogenising coordinate): no warning, no repeated facet."""
+    model = model_of(load_paper("tumbling", (("object.pose.angle_deg", 16),))).dimensionless()
+    largest = 0.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for pattern in PatternSearch(model).patterns:
+            rs = resisted.resisted_set(model, pattern)
+            if rs is None:
+                continue
+            largest = max(largest, float(rs.offsets.max(initial=0.0)))
+            rows = np.column_stack([rs.normals, rs.offsets])
+            assert len(np.unique(rows, axis=0)) == len(rows)
+    assert largest > 1e9
