@@ -579,7 +579,9 @@ class _Bracket:
                 quiet += 1
                 if quiet >= 2:
                     interval, quiet = min(2 * interval, MAX_PROBE_INTERVAL), 0
+            known = len(mesh.verts)
             children = self._split(front.cells[sel], front.lower[sel])
+            self._lowest_vertex(known)
             cl, cx = self._bounds(children)
             cl = np.maximum(np.concatenate([front.lower[sel], front.lower[sel]]), cl)  # inside the parent
             self.cells_seen += len(children)
@@ -594,6 +596,21 @@ class _Bracket:
                                 f"where the lower bound is weakest the limiting pattern cannot enter it: "
                                 f"{self.pool.rejected[key]}; {note}")
         return self._finish(bound, "budget", note)
+
+    def _lowest_vertex(self, start: int) -> None:
+        """Evaluate z exactly at the new vertex (from ``start`` on) where the pool's patterns are
+        lowest, when they are below the upper bound there: a place where z itself may be lower."""
+        zc = self.mesh.gauge[start:]
+        if not len(zc):
+            return
+        known = np.where(np.isnan(zc), -INF, zc).max(axis=1)
+        known[np.isnan(zc).all(axis=1)] = INF  # no pattern computed there: nothing predicted
+        i = int(np.argmin(known))
+        if known[i] < self.upper * (1.0 - tolerances.VALUE_RTOL):
+            before = self.upper
+            self.exact(self.mesh.verts[start + i])
+            if self.upper < before:
+                self.polish(self.upper_l)
 
     def _bounds(self, cells):
         """The joint bound of each cell over its patterns: of those positive at all its vertices,

@@ -6,7 +6,17 @@ import functools
 
 import numpy as np
 import pytest
-from conftest import box_on_floor, evaluate, floor_face, invoke, load_paper, paper_path, paper_result, strict_json
+from conftest import (
+    box_on_floor,
+    evaluate,
+    floor_face,
+    invoke,
+    load_paper,
+    paper_path,
+    paper_result,
+    require_extra,
+    strict_json,
+)
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
@@ -199,7 +209,7 @@ def test_sweep_certify_columns_and_the_plot_band(tmp_path):
     assert {"lower", "upper", "certified"} <= set(header)
     for r in rows:
         assert float(r["lower"]) <= float(r["upper"]) <= float(r["robustness"]) + 1e-9 and r["certified"] == "closed"
-    pytest.importorskip("matplotlib")
+    require_extra("matplotlib", "plot")
     from robustness_cli import plotting
 
     info = plotting.plot(str(out), str(tmp_path / "s.png"))

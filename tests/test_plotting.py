@@ -6,7 +6,7 @@ import sys
 
 import pytest
 from click.testing import CliRunner
-from conftest import invoke, load_paper
+from conftest import invoke, load_paper, require_extra
 
 from robustness_cli import InputError, plotting, sweep
 from robustness_cli.cli import main
@@ -37,7 +37,7 @@ def test_series_reads_methods_and_unbounded_points(tmp_path):
 
 
 def test_plot_writes_a_png(tmp_path):
-    pytest.importorskip("matplotlib")
+    require_extra("matplotlib", "plot")
     out = tmp_path / "fig" / "corner.png"
     info = plotting.plot(fake_sweep(tmp_path / "s.csv"), out, title="corner")
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -112,7 +112,7 @@ def test_files_without_the_horizontal_parameter(tmp_path):
 
 
 def test_plot_of_two_models_on_one_figure(tmp_path):
-    pytest.importorskip("matplotlib")
+    require_extra("matplotlib", "plot")
     a = fake_sweep(tmp_path / "paper.csv")
     b = fake_sweep(tmp_path / "refined.csv")
     out = tmp_path / "models.png"

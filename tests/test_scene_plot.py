@@ -3,13 +3,13 @@
 import json
 
 import pytest
-from conftest import GEOMETRY, PAPER, invoke
+from conftest import GEOMETRY, PAPER, invoke, require_extra
 
 import robustness_cli
 from robustness_cli import scene_plot
 from robustness_cli.errors import InputError
 
-pytest.importorskip("matplotlib")
+require_extra("matplotlib", "plot")
 
 
 def is_png(path):
