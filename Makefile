@@ -13,9 +13,11 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
-## demo: build the environment, install, check every paper scenario against the paper's values
+## demo: build the environment, install, check every paper scenario against the paper's values,
+## and bracket the corner's minimum over every direction (--certify)
 demo: venv
 	$(BIN)/robustness check scenarios/paper/*.yaml
+	$(BIN)/robustness run scenarios/paper/corner.yaml --certify
 
 ## test: the whole test suite, on two processes (the expensive tests first, see tests/conftest.py)
 XDIST := -n 2 --dist loadgroup --no-loadscope-reorder
