@@ -259,7 +259,8 @@ def certified_summary(c) -> str:
     gap = "" if c.gap is None else f", gap {100 * c.gap:.2f}%"
     lines = [f"  certified   {bracket}  ({c.status}{gap}, target {100 * c.target_gap:g}%)"]
     if c.direction is not None:
-        where = f"the minimum over every direction; attained along l = ({', '.join(f'{x:.3g}' for x in c.direction)})"
+        shown = ", ".join(f"{x:.3g}" if abs(x) > tolerances.SHOWN_ZERO else "0" for x in c.direction)
+        where = f"the minimum over every direction; attained along l = ({shown})"
         lines.append(f"              {where}")
     lines.append(f"              {c.cells} cells, the facets of {c.patterns} pattern{'s' if c.patterns != 1 else ''}, "
                  f"{c.lp_solves} LP solves, "

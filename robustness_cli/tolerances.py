@@ -182,3 +182,7 @@ SAME_DIRECTION = 1e-12
 CUT_FRACTION = 0.1
 CUT_EDGE_RATIO = 0.25
 CUT_SHAPE = 1e-6
+
+#: Components of a unit direction below this are printed as 0 in the summary (rounding noise of
+#: the local descent); the JSON keeps them as they are.
+SHOWN_ZERO = 1e-9
