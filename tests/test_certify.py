@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 import pytest
@@ -20,6 +21,7 @@ from conftest import (
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
+from test_properties import ROTATIONS, SETTINGS, rotated, small_scenarios
 
 import robustness_cli
 from robustness_cli import certify, refine, with_overrides
@@ -222,3 +224,33 @@ def test_the_python_api_brackets_the_minimum():
     assert isinstance(c, robustness_cli.Certified) and c.status == "closed" and c.target_gap == 0.05
     assert c.lower <= c.upper <= res.minimax and res.minimax == paper_result("push-two-fingers").minimax
 
+
+
+# --------------------------------------------------------------------------------------------
+# properties that hold on every scenario: each bracket holds the one true minimum
+
+def _bracket(data, method):
+    return certify.certify(evaluate(data, method), gap=0.05, budget=200_000)
+
+
+@settings(max_examples=25, **SETTINGS)
+@given(small_scenarios(), st.sampled_from(sorted(ROTATIONS)), st.integers(1, 3),
+       st.sampled_from(["paper", "no-static-friction"]))
+def test_a_scenario_turned_by_90_degrees_has_an_overlapping_bracket(data, axis, turns, method):
+    """Both brackets contain the same minimum over every direction, so they overlap."""
+    a = _bracket(data, method)
+    b = _bracket(rotated(data, np.linalg.matrix_power(ROTATIONS[axis], turns)), method)
+    assert (a.lower is None) == (b.lower is None)
+    if a.lower is not None:
+        slack = 1e-7 * max(1.0, abs(a.upper)) if math.isfinite(a.upper) else 0.0
+        assert a.lower <= b.upper + slack and b.lower <= a.upper + slack, (a, b)
+
+
+@settings(max_examples=25, **SETTINGS)
+@given(small_scenarios())
+def test_the_papers_minimum_is_proven_below_the_earlier_measures(data):
+    """z(l) of the paper never exceeds the earlier measure's, so neither do their minima:
+    the paper's lower bound is at most the earlier measure's attained upper bound."""
+    paper, old = _bracket(data, "paper"), _bracket(data, "no-static-friction")
+    if paper.lower is not None:
+        assert paper.lower <= old.upper + 1e-7 * max(1.0, abs(paper.lower)), (paper, old)
