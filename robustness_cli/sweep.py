@@ -286,6 +286,9 @@ def json_line(rec) -> str:
     doc["format"] = FORMAT
     if doc.get("status") != "ok":
         doc["robustness"] = None
+    for key in ("lower", "upper"):  # the bracket of --certify: infinite bounds as "inf", "-inf"
+        if isinstance(doc.get(key), float):
+            doc[key] = output.number(doc[key])
     return json.dumps(doc, allow_nan=False) + "\n"
 
 

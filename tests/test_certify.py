@@ -218,12 +218,29 @@ def test_sweep_certify_columns_and_the_plot_band(tmp_path):
     assert info["bands"] == 1
 
 
+def test_sweep_certify_writes_unbounded_brackets_as_strict_json_lines(tmp_path):
+    """The earlier measure is unbounded at the corner at friction 1.5: its bracket is ["inf",
+    "inf"] in the JSON lines and inf in the CSV."""
+    out, lines = tmp_path / "s.csv", tmp_path / "s.jsonl"
+    res = invoke("sweep", paper_path("corner"), "--set", "friction=1.5", "--certify", "-o", out, "--jsonl", lines,
+                 "-q")
+    assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr
+    docs = {d["method"]: d for d in map(strict_json, lines.read_text().splitlines())}
+    old = docs["no-static-friction"]
+    assert old["status"] == "unbounded" and old["lower"] == old["upper"] == "inf" and old["certified"] == "closed"
+    paper = docs["paper"]
+    assert 0 < paper["lower"] <= paper["upper"] <= paper["robustness"]
+    from robustness_cli import sweep
+
+    _, rows = sweep.read_table(out)
+    assert [r["upper"] for r in rows if r["method"] == "no-static-friction"] == ["inf"]
+
+
 def test_the_python_api_brackets_the_minimum():
     res = paper_result("push-two-fingers")
     c = robustness_cli.certify_minimum(res, gap=0.05)
     assert isinstance(c, robustness_cli.Certified) and c.status == "closed" and c.target_gap == 0.05
     assert c.lower <= c.upper <= res.minimax and res.minimax == paper_result("push-two-fingers").minimax
-
 
 
 # --------------------------------------------------------------------------------------------
