@@ -250,6 +250,7 @@ def _bracket(data, method):
     return certify.certify(evaluate(data, method), gap=0.05, budget=200_000)
 
 
+@pytest.mark.slow
 @settings(max_examples=25, **SETTINGS)
 @given(small_scenarios(), st.sampled_from(sorted(ROTATIONS)), st.integers(1, 3),
        st.sampled_from(["paper", "no-static-friction"]))
