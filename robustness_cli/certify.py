@@ -558,6 +558,13 @@ class _Bracket:
                 break
             rounds += 1
             sel = front.weakest(BATCH)
+            resolved = front.size[sel] < tolerances.CELL_RESOLUTION ** 2
+            if resolved[0]:  # the weakest cell is a point: splitting cannot raise its bound
+                l = _unit(mesh.verts[front.cells[sel[0]]].sum(axis=0))
+                note = (f"the lower bound cannot rise near l = ({', '.join(f'{v:.3g}' for v in l)}): cells "
+                        f"{tolerances.CELL_RESOLUTION:g} wide there stay below the target (z jumps there)")
+                break
+            sel = sel[~resolved]  # cells already that small are kept as they are
             before, pool_size = self.upper, len(self.pool.ids)
             probing = rounds % interval == 0
             for i in sel[:PROBES] if probing else sel[:1]:  # the weakest point every round, more when probing
@@ -647,7 +654,8 @@ class _Bracket:
         edge = np.argmax(length, axis=1)
         zc = mesh.gauge[chosen]
         cut_edge, cut_at = self._cliffs(pts, np.where(np.isnan(zc), -INF, zc), lower, length)
-        shape = np.abs(np.linalg.det(pts)) / length.max(axis=1) ** 2.5
+        longest = length.max(axis=1) ** 2.5
+        shape = np.divide(np.abs(np.linalg.det(pts)), longest, out=np.zeros(k), where=longest > 0)
         cut_edge[shape < tolerances.CUT_SHAPE] = -1  # a degraded cell is bisected, which restores it
         edge = np.where(cut_edge >= 0, cut_edge, edge)
         a, b = ia[edge], ib[edge]
@@ -737,6 +745,10 @@ class _Bracket:
         return Certified(lower, upper, gap, self.upper_l, dist, self.words() if z else None,
                          self.cells_seen, z.lp_solves if z else 0, time.perf_counter() - self.t0, status, note,
                          self.gap, self.budget, len(self.pool.ids) if hasattr(self, "pool") else 0, trace)
+
+
+def _unit(v) -> np.ndarray:
+    return v / np.linalg.norm(v)
 
 
 def _gap(lower, upper) -> float:

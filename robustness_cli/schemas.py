@@ -112,7 +112,7 @@ BASIS_SENSITIVITY = obj({
 }, "--basis-sensitivity: the value with every tangent basis turned")
 
 CERTIFIED = obj({
-    "lower": Key(nullable(VALUE), about="proven: no direction has a lower value (null when not certifiable)"),
+    "lower": Key(nullable(VALUE), about="proven: no direction has a lower value (null when no bound exists)"),
     "upper": Key(VALUE, about="attained along direction"),
     "gap": Key(nullable(VALUE), about="(upper - lower) / upper"),
     "target_gap": Key(NUMBER, about="--gap"),

@@ -186,3 +186,7 @@ CUT_SHAPE = 1e-6
 #: Components of a unit direction below this are printed as 0 in the summary (rounding noise of
 #: the local descent); the JSON keeps them as they are.
 SHOWN_ZERO = 1e-9
+
+#: A cell of the bracket whose longest edge (a chord of the unit sphere) is below this is not split
+#: further: it is a point for the search, and when it holds the least bound the bracket stops.
+CELL_RESOLUTION = 1e-9

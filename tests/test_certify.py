@@ -24,7 +24,7 @@ from scipy.spatial import ConvexHull
 from test_properties import ROTATIONS, SETTINGS, rotated, small_scenarios
 
 import robustness_cli
-from robustness_cli import certify, refine, with_overrides
+from robustness_cli import certify, refine, tolerances, with_overrides
 from robustness_cli.measure import PatternSearch
 
 QUICK = [("push-two-fingers", ()), ("push-one-finger", ()), ("corner", (("friction", 1.5),)),
@@ -272,3 +272,13 @@ def test_the_papers_minimum_is_proven_below_the_earlier_measures(data):
     paper, old = _bracket(data, "paper"), _bracket(data, "no-static-friction")
     if paper.lower is not None:
         assert paper.lower <= old.upper + 1e-7 * max(1.0, abs(paper.lower)), (paper, old)
+
+
+def test_a_weakest_cell_shrunk_to_a_point_stops_the_bracket(monkeypatch):
+    """Cells below tolerances.CELL_RESOLUTION are not split: when one holds the least bound the
+    bracket stops with a valid bound and says where (here the resolution is made coarse)."""
+    monkeypatch.setattr(tolerances, "CELL_RESOLUTION", 0.3)
+    res = paper_result("corner", overrides=(("friction", 0.9),))
+    c = certify.certify(res)
+    assert c.status == "budget" and "cannot rise near l = (" in c.note, c.note
+    assert 0 < c.lower <= c.upper <= res.minimax and c.cells < 100_000
