@@ -178,6 +178,25 @@ def box_on_floor(contacts, *, box=(1.0, 1.0, 1.0), mass=1.0, gravity=(0.0, 0.0, 
     return data
 
 
+def random_box(rng, settings=None) -> dict:
+    """A unit box with 2 to 4 random point contacts on its faces (some of them fingers in force or
+    position mode) and its tangent bases turned at random, as plain data."""
+    contacts = []
+    for c in range(int(rng.integers(2, 5))):
+        ax, side = int(rng.integers(3)), float(rng.choice([-0.5, 0.5]))
+        p = rng.uniform(-0.5, 0.5, 3)
+        p[ax] = side
+        n = np.zeros(3)
+        n[ax] = -np.sign(side)
+        entry = {"name": f"c{c}", "position": p.tolist(), "normal": n.tolist()}
+        if rng.random() < 0.3:
+            entry.update(touches="finger", mode="force", normal_force=3.0)
+        elif rng.random() < 0.2:
+            entry.update(touches="finger", mode="position")
+        contacts.append(entry)
+    return box_on_floor(contacts, settings={**(settings or {}), "tangent_rotation_deg": float(rng.uniform(0, 90))})
+
+
 def floor_face(half=(0.5, 0.5, 0.5), name="floor", **extra) -> dict:
     """The bottom face of a centred box as a face contact (four vertices and the centroid)."""
     a, b, c = half

@@ -8,7 +8,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import ROOT, box_on_floor, invoke, load_paper, model_of, paper_path, scenario
+from conftest import ROOT, invoke, load_paper, model_of, paper_path, random_box, scenario
 
 from robustness_cli import evaluate, flats, kinematics, limits
 from robustness_cli.errors import ScenarioTooLarge
@@ -81,30 +81,13 @@ def test_refined_corner_equals_the_search(rotation):
     assert fast.maximal == dfs.maximal
 
 
-def _random_box(rng, settings):
-    contacts = []
-    for c in range(int(rng.integers(2, 5))):
-        ax, side = int(rng.integers(3)), float(rng.choice([-0.5, 0.5]))
-        p = rng.uniform(-0.5, 0.5, 3)
-        p[ax] = side
-        n = np.zeros(3)
-        n[ax] = -np.sign(side)
-        entry = {"name": f"c{c}", "position": p.tolist(), "normal": n.tolist()}
-        if rng.random() < 0.3:
-            entry.update(touches="finger", mode="force", normal_force=3.0)
-        elif rng.random() < 0.2:
-            entry.update(touches="finger", mode="position")
-        contacts.append(entry)
-    return scenario(box_on_floor(contacts, settings={**settings, "tangent_rotation_deg": float(rng.uniform(0, 90))}))
-
-
 @pytest.mark.parametrize("p, non_penetration", [
     pytest.param(p, np_, marks=pytest.mark.slow if (p, np_) == (6, True) else ())
     for p, np_ in itertools.product([2, 3, 6], [False, True])])
 def test_maximal_patterns_equal_the_search_on_random_boxes(p, non_penetration):
     rng = np.random.default_rng(11 + p + 7 * non_penetration)
     for _ in range(8 if p < 6 else 4):
-        m = model_of(_random_box(rng, {"sliding_sectors": p, "non_penetration": non_penetration}))
+        m = model_of(scenario(random_box(rng, {"sliding_sectors": p, "non_penetration": non_penetration})))
         _same_as_search(m)
 
 

@@ -6,7 +6,7 @@ import itertools
 
 import numpy as np
 import pytest
-from conftest import box_on_floor, load_paper, model_of, scenario, shared
+from conftest import box_on_floor, load_paper, model_of, random_box, scenario, shared
 from scipy.optimize import linprog
 
 from robustness_cli import kinematics
@@ -272,16 +272,5 @@ def test_flats_find_the_maximal_patterns_of_the_search(name, overrides, request)
 def test_flats_on_random_boxes():
     rng = np.random.default_rng(7)
     for _ in range(12):
-        contacts = []
-        for c in range(int(rng.integers(2, 5))):
-            ax, side = int(rng.integers(3)), float(rng.choice([-0.5, 0.5]))
-            p = rng.uniform(-0.5, 0.5, 3)
-            p[ax] = side
-            n = np.zeros(3)
-            n[ax] = -np.sign(side)
-            entry = {"name": f"c{c}", "position": p.tolist(), "normal": n.tolist()}
-            if rng.random() < 0.3:
-                entry.update(touches="finger", mode="force", normal_force=3.0)
-            contacts.append(entry)
-        m = model_of(scenario(box_on_floor(contacts)))
+        m = model_of(scenario(random_box(rng)))
         assert set(kinematics.maximal_by_flats(m).maximal) == set(kinematics.enumerate_patterns(m, False).maximal)
