@@ -52,12 +52,12 @@ try:  # the compiled routine behind scipy.optimize.nnls, without its argument ch
 except ImportError:  # pragma: no cover - other SciPy versions
     _compiled_nnls = None
 
-from . import tolerances
+from . import geometry, tolerances
 from .contact_model import ContactModel, paper_directions
 from .errors import InputError
 from .measure import PatternSearch, force_lp
 from .patterns import FREE, describe
-from .resisted import resisted_set, values
+from .resisted import inverse_offsets, resisted_set, values
 
 INF = float("inf")
 DEFAULT_GAP = 0.01
@@ -208,7 +208,6 @@ class _Pool:
         self.normals = np.zeros((0, 6))
         self.offsets = np.zeros(0)
         self.inverse = np.zeros(0)  # 1 / b_f (inf where b_f = 0, 0 where b_f < 0)
-        self.owner = np.zeros(0, dtype=np.int64)
         self.first = np.zeros(1, dtype=np.int64)  # first facet row of each pattern, and the end
         self.cliffs = np.zeros((0, 6))  # facets with b_f = 0, beyond which z_j = 0
         self.cliff_owner = np.zeros(0, dtype=np.int64)
@@ -229,10 +228,8 @@ class _Pool:
         self.cliff_owner = np.concatenate([self.cliff_owner, np.full(len(cliffs), p)])
         self.normals = np.vstack([self.normals, rs.normals])
         self.offsets = np.concatenate([self.offsets, rs.offsets])
-        self.owner = np.concatenate([self.owner, np.full(len(rs.offsets), p)])
         self.first = np.append(self.first, len(self.offsets))
-        with np.errstate(divide="ignore"):
-            self.inverse = np.where(self.offsets > 0, 1.0 / self.offsets, np.where(self.offsets == 0, INF, 0.0))
+        self.inverse = np.concatenate([self.inverse, inverse_offsets(rs.offsets)])
         return True
 
     def rows_of(self, p: int) -> slice:
@@ -274,13 +271,23 @@ class _Pool:
 
 class _Mesh:
     """The cells' vertices (one per direction), and z_j of the pool's patterns at them: NaN where
-    it was not computed (taken as not positive)."""
+    it was not computed (taken as not positive). Both grow by doubling; ``verts`` and ``gauge``
+    are views of the rows in use."""
 
     def __init__(self, pool: _Pool, verts):
         self.pool = pool
-        self.verts = np.array(verts, dtype=float)
-        self.gauge = pool.values(self.verts)  # (vertices, P)
-        self.index = {self._key(v): i for i, v in enumerate(self.verts)}
+        self._verts = np.array(verts, dtype=float)
+        self._gauge = pool.values(self._verts)  # (vertices, P)
+        self.n = len(self._verts)
+        self.index = {self._key(v): i for i, v in enumerate(self._verts)}
+
+    @property
+    def verts(self) -> np.ndarray:
+        return self._verts[:self.n]
+
+    @property
+    def gauge(self) -> np.ndarray:
+        return self._gauge[:self.n]
 
     @staticmethod
     def _key(v) -> bytes:
@@ -288,10 +295,10 @@ class _Mesh:
 
     def grow(self) -> None:
         """Columns for the patterns that entered the pool, at every vertex."""
-        start = self.gauge.shape[1]
+        start = self._gauge.shape[1]
         if len(self.pool.ids) > start:
             fresh = np.column_stack([self.pool.values_of(p, self.verts) for p in range(start, len(self.pool.ids))])
-            self.gauge = np.hstack([self.gauge, fresh])
+            self._gauge = np.hstack([self.gauge, fresh])
 
     def add(self, points, parents) -> np.ndarray:
         """Vertex indices of unit directions, new ones appended with their values. A point is
@@ -305,19 +312,30 @@ class _Mesh:
             key = keys[t].tobytes()
             m = self.index.get(key)
             if m is None:
-                m = self.index[key] = len(self.verts) + len(fresh)
+                m = self.index[key] = self.n + len(fresh)
                 fresh.append(t)
             ids[t] = m
         if fresh:
             new = points[fresh]
             alive = np.any(self.gauge[parents[fresh]] > 0.0, axis=1)  # (fresh, P)
-            rows = np.full((len(fresh), self.gauge.shape[1]), np.nan)
+            rows = np.full((len(fresh), self._gauge.shape[1]), np.nan)
             for p in np.flatnonzero(alive.any(axis=0)):
                 at = np.flatnonzero(alive[:, p])
                 rows[at, p] = self.pool.values_of(int(p), new[at])
-            self.verts = np.vstack([self.verts, new])
-            self.gauge = np.vstack([self.gauge, rows])
+            end = self.n + len(fresh)
+            self._verts, self._gauge = _room(self._verts, end), _room(self._gauge, end)
+            self._verts[self.n:end], self._gauge[self.n:end] = new, rows
+            self.n = end
         return ids
+
+
+def _room(rows: np.ndarray, n: int) -> np.ndarray:
+    """``rows`` with room for at least n rows: itself, or a copy twice as long."""
+    if n <= len(rows):
+        return rows
+    out = np.empty((max(n, 2 * len(rows)),) + rows.shape[1:], dtype=rows.dtype)
+    out[:len(rows)] = rows
+    return out
 
 
 class _Frontier:
@@ -333,11 +351,7 @@ class _Frontier:
 
     def _append(self, cells, lower, x, size) -> None:
         m = self.n + len(cells)
-        if m > len(self.lower):
-            grow = max(m, 2 * len(self.lower), 1024)
-            self.cells = np.resize(self.cells, (grow, 6))
-            self.lower, self.size = np.resize(self.lower, grow), np.resize(self.size, grow)
-            self.x = np.resize(self.x, (grow, 6))
+        self.cells, self.lower, self.x, self.size = (_room(a, m) for a in (self.cells, self.lower, self.x, self.size))
         self.cells[self.n:m], self.lower[self.n:m], self.x[self.n:m], self.size[self.n:m] = cells, lower, x, size
         self.n = m
 
@@ -560,7 +574,7 @@ class _Bracket:
             sel = front.weakest(BATCH)
             resolved = front.size[sel] < tolerances.CELL_RESOLUTION ** 2
             if resolved[0]:  # the weakest cell is a point: splitting cannot raise its bound
-                l = _unit(mesh.verts[front.cells[sel[0]]].sum(axis=0))
+                l = geometry.unit(mesh.verts[front.cells[sel[0]]].sum(axis=0))
                 note = (f"the lower bound cannot rise near l = ({', '.join(f'{v:.3g}' for v in l)}): cells "
                         f"{tolerances.CELL_RESOLUTION:g} wide there stay below the target (z jumps there)")
                 break
@@ -745,10 +759,6 @@ class _Bracket:
         return Certified(lower, upper, gap, self.upper_l, dist, self.words() if z else None,
                          self.cells_seen, z.lp_solves if z else 0, time.perf_counter() - self.t0, status, note,
                          self.gap, self.budget, len(self.pool.ids) if hasattr(self, "pool") else 0, trace)
-
-
-def _unit(v) -> np.ndarray:
-    return v / np.linalg.norm(v)
 
 
 def _gap(lower, upper) -> float:

@@ -63,6 +63,13 @@ class ResistedSet:
         return values(d @ self.normals.T, self.offsets)
 
 
+def inverse_offsets(offsets) -> np.ndarray:
+    """1 / b_f per facet: inf where b_f = 0, and 0 where b_f < 0 (those facets are handled apart)."""
+    offsets = np.asarray(offsets, dtype=float)
+    with np.errstate(divide="ignore"):
+        return np.where(offsets > 0, 1.0 / offsets, np.where(offsets == 0, INF, 0.0))
+
+
 def values(products, offsets, starts=None, inverse=None) -> np.ndarray:
     """LP (34) in closed form from the products u_f . l (n, F): the largest zeta with
     zeta (u_f . l) <= b_f for every facet, or -inf where no zeta meets them all (the ray of l
@@ -78,8 +85,7 @@ def values(products, offsets, starts=None, inverse=None) -> np.ndarray:
         out = np.full((n, len(groups)), INF)
         return out[:, 0] if starts is None else out
     if inverse is None:
-        with np.errstate(divide="ignore"):
-            inverse = np.where(offsets > 0, 1.0 / offsets, np.where(offsets == 0, INF, 0.0))
+        inverse = inverse_offsets(offsets)
     tol = tolerances.FACET_PRODUCT
     with np.errstate(invalid="ignore"):  # a product within rounding of 0 constrains nothing:
         gauge = np.where(products > tol, products, 0.0) * inverse[None, :]  # 0 * inf is NaN, ignored

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 
-from . import check, output
+from . import certify, check, output
 from .scenario import METHODS, SCENARIO, SEARCHES, SETTINGS, STATUSES, spec
 
 DRAFT = "https://json-schema.org/draft/2020-12/schema"
@@ -116,7 +116,7 @@ CERTIFIED = obj({
     "upper": Key(VALUE, about="attained along direction"),
     "gap": Key(nullable(VALUE), about="(upper - lower) / upper"),
     "target_gap": Key(NUMBER, about="--gap"),
-    "status": Key({"enum": ["closed", "budget", "not-certifiable"]}),
+    "status": Key({"enum": list(certify.STATUSES)}),
     "note": Key(TEXT, about="why the search stopped or cannot bound, empty when closed"),
     "direction": Key(nullable(VECTOR), about="the unit l (R-norm) where upper is attained"),
     "disturbance": Key(nullable(VECTOR), about="upper times d(l), the disturbance wrench there"),
