@@ -68,10 +68,8 @@ def _import_pyplot():
 
 
 def _number(text):
-    """A CSV cell as a number: "inf", a float, or None when empty or absent."""
-    if text is None or text == "":
-        return None
-    return math.inf if text == "inf" else float(text)
+    """A CSV cell as a number ("inf" included), or None when empty or absent."""
+    return float(text) if text else None
 
 
 def series(path, x=None):
@@ -141,7 +139,7 @@ def plot(csv_path, out_path, x=None, title=None, dpi=150, labels=None) -> dict:
     (format from its suffix). Returns counts for a message."""
     xcol, data = combined(csv_path, x, labels)
     plt = _import_pyplot()
-    files = list(dict.fromkeys(pts[0][4] for pts in data.values()))
+    sources = list(dict.fromkeys(pts[0][4] for pts in data.values()))  # the files' labels
     fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
     finite = [v for pts in data.values() for _, v, s, _, _, _ in pts if s == "ok" and v is not None]
     top = max(finite) if finite else 1.0
@@ -151,10 +149,10 @@ def plot(csv_path, out_path, x=None, title=None, dpi=150, labels=None) -> dict:
     for i, (label, pts) in enumerate(data.items()):
         method, file_label = pts[0][3], pts[0][4]
         color, marker, ls = STYLES.get(method, (f"C{i + 2}", "o", "-"))
-        if len(data) > len(STYLES) or len(files) > 1:
+        if len(data) > len(STYLES) or len(sources) > 1:
             color = f"C{i}"
-        if len(files) > 1:  # one marker per file, so that two models of one method stay apart
-            marker = FILE_MARKERS[files.index(file_label) % len(FILE_MARKERS)]
+        if len(sources) > 1:  # one marker per file, so that two models of one method stay apart
+            marker = FILE_MARKERS[sources.index(file_label) % len(FILE_MARKERS)]
         rest = label if file_label is None else label[len(file_label) + 2:]
         name = METHOD_NAMES.get(method, method) + rest[len(method):]
         if file_label is not None:
@@ -190,10 +188,10 @@ def plot(csv_path, out_path, x=None, title=None, dpi=150, labels=None) -> dict:
     if title:
         ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    handles, labels = ax.get_legend_handles_labels()
+    handles, names = ax.get_legend_handles_labels()
     if len(handles) > 3:  # below the axes, where it hides neither curves nor bands
         fig.set_figheight(fig.get_figheight() + 0.17 * len(handles))
-        fig.legend(handles, labels, fontsize=8, loc="outside lower center", frameon=False)
+        fig.legend(handles, names, fontsize=8, loc="outside lower center", frameon=False)
     else:
         ax.legend(fontsize=8, loc="best")
     save_figure(fig, out_path, dpi)
