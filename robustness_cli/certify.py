@@ -76,7 +76,7 @@ STATUSES = ("closed", "budget", "not-certifiable")
 class Certified:
     """The bracket lower <= z* <= upper of the minimum over every direction."""
 
-    lower: float | None  # proven lower bound; None when not certifiable
+    lower: float | None  # proven lower bound; None when no bound exists (see status)
     upper: float  # attained: z(direction) = upper
     gap: float | None  # (upper - lower) / upper; 0 when they are equal
     direction: np.ndarray | None  # unit l of the sphere of eq. (35) where upper is attained

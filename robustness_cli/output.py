@@ -231,11 +231,11 @@ def summary(result: Result, scenario=None) -> str:
 
 def certified_json(c) -> dict:
     """The bracket of the minimum over every direction (certify.Certified) as strict JSON: lower
-    is null when not certifiable; infinite bounds are the strings "inf" and "-inf"."""
+    is null when no bound exists; infinite bounds are the strings "inf" and "-inf"."""
     return {
-        "lower": None if c.lower is None else number(c.lower),
+        "lower": number(c.lower),
         "upper": number(c.upper),
-        "gap": None if c.gap is None else number(c.gap),
+        "gap": number(c.gap),
         "target_gap": c.target_gap,
         "status": c.status,
         "note": c.note,
