@@ -118,10 +118,20 @@ def certify(result, gap: float = DEFAULT_GAP, budget: int = DEFAULT_BUDGET,
     return _Bracket(result, gap, budget, max_seconds).run()
 
 
-def upper_bound(result, evaluations: int, starts: int = 3):
+@dataclass(frozen=True)
+class Attained:
+    """A value of z attained along a unit direction: an upper bound on the minimum."""
+
+    value: float
+    direction: np.ndarray | None  # unit l; None when no direction was evaluated
+    pattern_words: str | None
+    evaluations: int  # exact evaluations of z (each a max over patterns of LP 34)
+    lp_solves: int
+
+
+def upper_bound(result, evaluations: int, starts: int = 3) -> Attained:
     """The upper side alone: from the ``starts`` lowest directions of ``result``, local descents
-    on the facets of the patterns met, at most ``evaluations`` exact evaluations of z. Returns
-    (value, unit l, pattern words, evaluations, LP solves)."""
+    on the facets of the patterns met, at most ``evaluations`` exact evaluations of z."""
     b = _Bracket(result, DEFAULT_GAP, 1, None)
     b.start()
     b.limit = evaluations
@@ -142,7 +152,7 @@ def upper_bound(result, evaluations: int, starts: int = 3):
             b.weakest_facets()
         if not b.upper < before:
             break
-    return b.upper * b.unit, b.upper_l, b.words(), b.evaluations, b.z.lp_solves
+    return Attained(b.upper * b.unit, b.upper_l, b.words(), b.evaluations, b.z.lp_solves)
 
 
 def first_tiling() -> tuple[np.ndarray, np.ndarray]:

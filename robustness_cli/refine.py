@@ -82,10 +82,10 @@ def refine(result: Result, budget: int = DEFAULT_BUDGET, starts: int = DEFAULT_S
         return done(note="no pattern holds the object even without a disturbance: nothing to refine")
     if original <= value_slack(0.0, result.value_unit) and result.status == "ok":
         return done(note="the value is 0 and an equilibrium exists: no direction is lower than 0")
-    value, l, words, evaluations, lp_solves = certify.upper_bound(result, budget, starts)
-    if not value < original or l is None:
-        return done(evaluations=evaluations, lp_solves=lp_solves)
-    return done(value, l, words, evaluations, lp_solves)
+    best = certify.upper_bound(result, budget, starts)
+    if not best.value < original or best.direction is None:
+        return done(evaluations=best.evaluations, lp_solves=best.lp_solves)
+    return done(best.value, best.direction, best.pattern_words, best.evaluations, best.lp_solves)
 
 
 def to_json(ref: Refined) -> dict:
