@@ -56,7 +56,7 @@ def model_of(path, overrides=()):
 
 def timed(model, method, search, fresh_kinematics=True):
     if fresh_kinematics:
-        kinematics._MEMO.clear()
+        kinematics.forget_enumerations()
     t = time.perf_counter()
     r = measure.evaluate(model, method, search)
     return r, time.perf_counter() - t
@@ -243,7 +243,7 @@ def main():
     subprocess.run(cmd, check=True)
     t_cmd = time.perf_counter() - t
     sc = scenario.load(ROOT / "scenarios/paper/corner.yaml")
-    kinematics._MEMO.clear()
+    kinematics.forget_enumerations()
     t = time.perf_counter()
     lps = 0
     for k in range(21):
@@ -252,7 +252,7 @@ def main():
     t_sweep = time.perf_counter() - t
     single_lps = r.counts["lp_solves"]
     refined_sc = scenario.with_overrides(sc, [("settings.friction_model", "refined")])
-    kinematics._MEMO.clear()
+    kinematics.forget_enumerations()
     t = time.perf_counter()
     refined_lps = 0
     for k in range(21):

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from robustness_cli import certify, contact_model, kinematics, measure, refine, scenario
+from robustness_cli import contact_model, kinematics, measure, scenario
+from robustness_cli.minimum import certify, refine
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -41,7 +42,7 @@ def _num(v):
 def rows(max_seconds: float = 60.0, progress=print):
     out = []
     for label, path, overrides in CASES:
-        kinematics._MEMO.clear()
+        kinematics.forget_enumerations()
         model = contact_model.build(scenario.load(ROOT / "scenarios" / "paper" / path, list(overrides)))
         result = measure.evaluate(model, "paper", "fast")
         refined = refine.refine(result)

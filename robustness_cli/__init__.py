@@ -9,10 +9,10 @@ disturbance direction, and min over directions of max over patterns (eq. 33).
 """
 
 from .api import certify_minimum, evaluate, load_scenario, scenario_from_dict
-from .certify import Certified
 from .errors import InputError, OutputError
 from .lp import SolverError
 from .measure import Result
+from .minimum.certify import Certified
 from .scenario import Scenario, with_overrides
 
 __version__ = "0.1.0"

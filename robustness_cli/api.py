@@ -34,6 +34,6 @@ def certify_minimum(result: measure.Result, gap: float = 0.01, budget: int = 20_
                     max_seconds: float | None = None):
     """The minimum over every unit direction of the measure ``result`` was computed with, between
     a proven lower and an attained upper bound (certify.Certified); ``result`` is unchanged."""
-    from . import certify
+    from .minimum import certify
 
     return certify.certify(result, gap, budget, max_seconds)

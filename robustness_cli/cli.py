@@ -53,7 +53,7 @@ def overrides_from(values, file=None):
 def certify_options(on: bool, gap, budget):
     """(gap, budget) of --certify, defaults filled in, or None without it; InputError when --gap or
     --certify-budget come without --certify or are out of range."""
-    from . import certify
+    from .minimum import certify
 
     if not on:
         if gap is not None or budget is not None:
@@ -134,7 +134,8 @@ set_option = click.option("--set", "sets", multiple=True, metavar="PATH=VALUE",
 def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, angles, refine_on,
         refine_budget, certify_on, gap, certify_budget):
     """Evaluate one SCENARIO file."""
-    from . import certify, refine, sensitivity
+    from . import sensitivity
+    from .minimum import certify, refine
 
     files.check_outputs([("--json", json_path), ("--csv", csv_path)])
     try:
@@ -205,23 +206,23 @@ def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, cert
     """Evaluate SCENARIO over a grid of parameter values into a tidy CSV."""
     import os
 
-    from . import sweep as sweep_mod
-    from . import sweep_dask
+    from .batch import cluster, grid
+    from .batch import sweep as sweep_mod
 
     files.check_outputs([("-o", out), ("--jsonl", jsonl)], make_folders=True)
     sc = api.load_scenario(scenario)
     try:  # the grid, the methods and the shard are of this scenario: name its file
-        axes = [sweep_mod.parse_axis(s) for s in sets]
-        plan = sweep_mod.make_plan(sc, axes, sweep_mod.parse_methods(methods), search,
-                                   sweep_mod.parse_shard(shard) if shard else (1, 1),
-                                   certify=certify_options(certify_on, gap, certify_budget))
+        axes = [grid.parse_axis(s) for s in sets]
+        plan = grid.make_plan(sc, axes, grid.parse_methods(methods), search,
+                              grid.parse_shard(shard) if shard else (1, 1),
+                              certify=certify_options(certify_on, gap, certify_budget))
         if scheduler is not None and jobs != 1:
             raise InputError("--jobs and --scheduler: give one of them (the cluster's workers are the processes)")
-        client = sweep_dask.connect(scheduler)[0] if scheduler is not None else None
+        client = cluster.connect(scheduler)[0] if scheduler is not None else None
     except InputError as exc:
         exc.file = exc.file or scenario
         raise
-    except sweep_dask.ClusterError as exc:
+    except cluster.ClusterError as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(1)
     jobs = jobs or os.cpu_count() or 1
@@ -243,7 +244,7 @@ def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, cert
             bar.__exit__(None, None, None)
         click.echo(f"interrupted{where}", err=True)
         sys.exit(130)
-    except sweep_dask.ClusterError as exc:
+    except cluster.ClusterError as exc:
         if bar is not None:
             bar.__exit__(None, None, None)
         click.echo(f"error: {exc}{where}", err=True)
@@ -260,7 +261,7 @@ def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, cert
                    f"{summary.skipped} already there, {summary.errors - summary.invalid} solver errors"
                    + (f", {summary.invalid} invalid points" if summary.invalid else "") + f") -> {where}", err=True)
     if summary.invalid:  # bad input found while computing: the first message, with the file, key and point
-        first = summary.first_invalid.removeprefix(sweep_mod.INVALID_POINT)
+        first = summary.first_invalid.removeprefix(grid.INVALID_POINT)
         click.echo(f"error: {first} ({summary.invalid} invalid point{'s' if summary.invalid != 1 else ''}, "
                    "each a row with status error)", err=True)
         sys.exit(2)
@@ -274,10 +275,10 @@ def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, cert
 @click.option("--partial", is_flag=True, help="Merge even when rows are missing.")
 def merge(shards, out, partial):
     """Join the shard CSVs of one sweep into one CSV in grid order."""
-    from . import sweep as sweep_mod
+    from .batch import table
 
     files.check_outputs([("-o", out)])
-    n = sweep_mod.merge(list(shards), out, partial)
+    n = table.merge(list(shards), out, partial)
     if out != "-":
         click.echo(f"{n} rows from {len(shards)} files -> {out}", err=True)
 
@@ -311,7 +312,7 @@ def plot(csv_paths, out, x, title, labels):
 @click.option("-q", "--quiet", is_flag=True, help="No table; only the exit status (and --json, --junit).")
 def check(scenarios, json_path, junit_path, quiet):
     """Evaluate each SCENARIO's expect: cases; exit 0 when all pass, 1 when any fails."""
-    from . import check as check_mod
+    from .batch import check as check_mod
 
     files.check_outputs([("--json", json_path), ("--junit", junit_path)])
     results = check_mod.check_files(scenarios)

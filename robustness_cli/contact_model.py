@@ -14,9 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import geometry, units
+from . import units
 from .patterns import sector_signs
 from .scenario import Scenario
+from .shapes import geometry
 from .units import SI, Units
 
 

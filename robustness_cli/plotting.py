@@ -16,7 +16,7 @@ import os
 from pathlib import Path
 
 from . import files
-from . import sweep as sweep_mod
+from .batch import table
 from .errors import InputError
 
 INSTALL_HINT = "plotting needs matplotlib: pip install 'robustness-cli[plot]'"
@@ -78,8 +78,8 @@ def series(path, x=None):
 
     One series per method and per combination of the other varying parameters.
     """
-    header, rows = sweep_mod.read_table(path)
-    params = sweep_mod.parameter_columns(header)
+    header, rows = table.read_table(path)
+    params = table.parameter_columns(header)
     if not params:
         raise InputError("the sweep has no parameter columns", str(path))
     varying = [p for p in params if len({r[p] for r in rows}) > 1]

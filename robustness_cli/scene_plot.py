@@ -14,10 +14,11 @@ import math
 
 import numpy as np
 
-from . import geometry, tolerances
-from .environment import Pose
+from . import tolerances
 from .errors import InputError
 from .plotting import save_figure
+from .shapes import geometry
+from .shapes.environment import Pose
 
 CONE_EDGES_DRAWN = 16
 COLOURS = {"object": "#8fb3d9", "plane": "#9a9a9a", "normal": "#1f5fbf", "cone": "#2e8b57",

@@ -12,7 +12,9 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 
-from . import certify, check, output
+from . import output
+from .batch import check
+from .minimum import certify
 from .scenario import METHODS, SCENARIO, SEARCHES, SETTINGS, STATUSES, spec
 
 DRAFT = "https://json-schema.org/draft/2020-12/schema"

@@ -32,8 +32,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import geometry, tolerances
+from . import tolerances
 from .errors import InputError
+from .shapes import geometry
 
 
 @dataclass(frozen=True)

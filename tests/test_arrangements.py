@@ -6,7 +6,7 @@ import itertools
 
 import numpy as np
 
-from robustness_cli import arrangements
+from robustness_cli.kinematics import arrangements
 
 
 def test_cells_of_three_planes_in_space():

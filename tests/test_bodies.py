@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from robustness_cli import bodies, geometry
-from robustness_cli.bodies import GeometryError
+from robustness_cli.shapes import bodies, geometry
+from robustness_cli.shapes.bodies import GeometryError
 
 PRISM = [[-1, -0.5, 0], [-1, 0.5, 0], [-1, 0, 0.8], [1, -0.5, 0], [1, 0.5, 0], [1, 0, 0.8]]
 

@@ -24,8 +24,9 @@ from scipy.spatial import ConvexHull
 from test_properties import ROTATIONS, SETTINGS, rotated, small_scenarios
 
 import robustness_cli
-from robustness_cli import certify, refine, tolerances, with_overrides
+from robustness_cli import tolerances, with_overrides
 from robustness_cli.measure import PatternSearch
+from robustness_cli.minimum import certify, refine
 
 QUICK = [("push-two-fingers", ()), ("push-one-finger", ()), ("corner", (("friction", 1.5),)),
          ("tumbling", (("object.pose.angle_deg", 8),))]
@@ -205,9 +206,9 @@ def test_sweep_certify_columns_and_the_plot_band(tmp_path):
     out = tmp_path / "s.csv"
     res = invoke("sweep", paper_path("push-two-fingers"), "--set", "friction=0.2,0.3", "--certify", "-o", out, "-q")
     assert res.returncode == 0, res.stderr
-    from robustness_cli import sweep
+    from robustness_cli.batch import table
 
-    header, rows = sweep.read_table(out)
+    header, rows = table.read_table(out)
     assert {"lower", "upper", "certified"} <= set(header)
     for r in rows:
         assert float(r["lower"]) <= float(r["upper"]) <= float(r["robustness"]) + 1e-9 and r["certified"] == "closed"
@@ -230,9 +231,9 @@ def test_sweep_certify_writes_unbounded_brackets_as_strict_json_lines(tmp_path):
     assert old["status"] == "unbounded" and old["lower"] == old["upper"] == "inf" and old["certified"] == "closed"
     paper = docs["paper"]
     assert 0 < paper["lower"] <= paper["upper"] <= paper["robustness"]
-    from robustness_cli import sweep
+    from robustness_cli.batch import table
 
-    _, rows = sweep.read_table(out)
+    _, rows = table.read_table(out)
     assert [r["upper"] for r in rows if r["method"] == "no-static-friction"] == ["inf"]
 
 

@@ -7,7 +7,7 @@ import math
 import pytest
 from conftest import PAPER, invoke, run_cli, strict_json
 
-from robustness_cli import check
+from robustness_cli.batch import check
 from robustness_cli.scenario import Expectation
 
 

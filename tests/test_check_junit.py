@@ -9,7 +9,8 @@ import xml.etree.ElementTree as ET
 import pytest
 from conftest import PAPER, invoke
 
-from robustness_cli import check, load_scenario
+from robustness_cli import load_scenario
+from robustness_cli.batch import check
 from robustness_cli.lp import SolverError
 
 PAPER_FILES = sorted(PAPER.glob("*.yaml"))

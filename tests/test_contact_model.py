@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from conftest import box_on_floor, evaluate, floor_face, load_paper, model_of, r_norm, scenario
 
-from robustness_cli import contact_model, geometry
+from robustness_cli import contact_model
+from robustness_cli.shapes import geometry
 from robustness_cli.tolerances import values_equal
 
 

@@ -9,8 +9,9 @@ import yaml
 from conftest import GEOMETRY, PAPER, invoke
 
 import robustness_cli
-from robustness_cli import bodies, environment, geometry, tolerances
-from robustness_cli.bodies import GeometryError
+from robustness_cli import tolerances
+from robustness_cli.shapes import bodies, environment, geometry
+from robustness_cli.shapes.bodies import GeometryError
 
 
 def contact_set(sc):

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 from conftest import ROOT, invoke, load_paper, model_of, paper_path, random_box, scenario
 
-from robustness_cli import evaluate, flats, kinematics, limits
+from robustness_cli import evaluate, kinematics, limits
 from robustness_cli.errors import ScenarioTooLarge
+from robustness_cli.kinematics import flats
 
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from scaling import box_scenario  # noqa: E402
@@ -161,7 +162,7 @@ def test_cone_rays_against_brute_force():
 ])
 def test_a_scenario_over_the_limit_is_one_line_and_exit_2(monkeypatch, args, words):
     monkeypatch.setattr(limits, "MAX_PATTERNS", 100)
-    kinematics._MEMO.clear()
+    kinematics.forget_enumerations()
     proc = invoke("run", paper_path("corner"), *args)
     assert proc.returncode == 2
     assert proc.stdout == ""
@@ -175,12 +176,12 @@ def test_a_scenario_over_the_limit_is_one_line_and_exit_2(monkeypatch, args, wor
 
 def test_the_limit_is_an_input_error_of_the_api(monkeypatch):
     monkeypatch.setattr(limits, "MAX_PATTERNS", 10)
-    kinematics._MEMO.clear()
+    kinematics.forget_enumerations()
     with pytest.raises(ScenarioTooLarge) as info:
         evaluate(load_paper("corner"))
     assert info.value.file == str(paper_path("corner"))
     monkeypatch.setattr(limits, "MAX_PATTERNS", 10 ** 6)
-    kinematics._MEMO.clear()
+    kinematics.forget_enumerations()
     assert evaluate(load_paper("corner")).status == "ok"
 
 

@@ -8,7 +8,8 @@ import pytest
 import scipy.optimize
 from conftest import box_on_floor, floor_face, load_paper, model_of, paper_result, scenario
 
-from robustness_cli import kinematics, measure
+from robustness_cli import measure
+from robustness_cli.kinematics import virtual_sliding as kinematics
 from robustness_cli.measure.pattern_lp import PatternForceLP, cut_cone
 from robustness_cli.tolerances import values_equal
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robustness_cli import geometry
+from robustness_cli.shapes import geometry
 
 
 def test_skew_is_the_cross_product():

@@ -9,8 +9,8 @@ import pytest
 from conftest import box_on_floor, load_paper, model_of, random_box, scenario, shared
 from scipy.optimize import linprog
 
-from robustness_cli import kinematics
 from robustness_cli.kinematics import VirtualSliding, enumerate_patterns, maximal_among, maximal_patterns
+from robustness_cli.kinematics import virtual_sliding as kinematics
 from robustness_cli.patterns import QUADRANTS
 
 
@@ -247,7 +247,7 @@ def test_maximal_patterns_by_hand():
 
 def test_kinematics_are_remembered_per_geometry():
     sc = load_paper("push-two-fingers")
-    kinematics._MEMO.clear()
+    kinematics.forget_enumerations()
     first = kinematics.maximal_patterns(model_of(sc))
     again = kinematics.maximal_patterns(model_of(sc))
     assert first.maximal == again.maximal

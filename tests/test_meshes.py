@@ -12,7 +12,8 @@ import yaml
 from conftest import MESHES, invoke, strict_json
 
 import robustness_cli
-from robustness_cli import InputError, bodies, limits, meshes
+from robustness_cli import InputError, limits
+from robustness_cli.shapes import bodies, meshes
 
 BLOCK = MESHES / "chamfered-block.yaml"
 TWIN = MESHES / "chamfered-block-polyhedron.yaml"

@@ -8,24 +8,25 @@ import pytest
 from click.testing import CliRunner
 from conftest import invoke, load_paper, require_extra
 
-from robustness_cli import InputError, plotting, sweep
+from robustness_cli import InputError, plotting
+from robustness_cli.batch import grid
 from robustness_cli.cli import main
 
 
 def fake_sweep(path):
     """A sweep CSV written by the sweep writer, with made-up values (no solving)."""
-    plan = sweep.make_plan(load_paper("corner"), [sweep.parse_axis("friction=0.5,1.0,1.5")],
+    plan = grid.make_plan(load_paper("corner"), [grid.parse_axis("friction=0.5,1.0,1.5")],
                            ("paper", "no-static-friction"), check=False)
     results = {(0.5, "paper"): ("ok", 4.9), (0.5, "no-static-friction"): ("ok", 4.9),
                (1.0, "paper"): ("ok", 7.4), (1.0, "no-static-friction"): ("ok", 9.8),
                (1.5, "paper"): ("ok", 9.8), (1.5, "no-static-friction"): ("unbounded", float("inf"))}
-    lines = [sweep.csv_line(plan.header, {k: k for k in plan.header})]
+    lines = [grid.csv_line(plan.header, {k: k for k in plan.header})]
     for t in plan.tasks():
         status, value = results[(t.values[0], t.method)]
         rec = {"row": t.row, "point": t.point, "friction": t.values[0], "method": t.method,
                "robustness": value, "status": status, "scenario": "corner", "sweep_id": plan.sweep_id,
                "rows_total": plan.rows_total}
-        lines.append(sweep.csv_line(plan.header, rec))
+        lines.append(grid.csv_line(plan.header, rec))
     path.write_text("".join(lines))
     return path
 
@@ -97,11 +98,11 @@ def test_label_count_must_match_the_files(tmp_path):
 
 def test_files_without_the_horizontal_parameter(tmp_path):
     a = fake_sweep(tmp_path / "a.csv")
-    plan = sweep.make_plan(load_paper("tumbling"), [sweep.parse_axis("object.pose.angle_deg=0,10")], ("paper",),
+    plan = grid.make_plan(load_paper("tumbling"), [grid.parse_axis("object.pose.angle_deg=0,10")], ("paper",),
                            check=False)
-    lines = [sweep.csv_line(plan.header, {k: k for k in plan.header})]
+    lines = [grid.csv_line(plan.header, {k: k for k in plan.header})]
     for t in plan.tasks():
-        lines.append(sweep.csv_line(plan.header, {"row": t.row, "point": t.point, "object.pose.angle_deg": t.values[0],
+        lines.append(grid.csv_line(plan.header, {"row": t.row, "point": t.point, "object.pose.angle_deg": t.values[0],
                                                   "method": "paper", "robustness": 1.0, "status": "ok",
                                                   "scenario": "tumbling", "sweep_id": plan.sweep_id,
                                                   "rows_total": plan.rows_total}))

@@ -7,7 +7,8 @@ import pytest
 from conftest import invoke, load_paper, paper_path, paper_result, strict_json
 
 import robustness_cli
-from robustness_cli import InputError, measure, refine, with_overrides
+from robustness_cli import InputError, measure, with_overrides
+from robustness_cli.minimum import refine
 
 
 def test_refined_is_lower_and_attained():

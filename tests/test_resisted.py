@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from conftest import load_paper, model_of
 
-from robustness_cli import resisted
 from robustness_cli.measure import PatternSearch, force_lp
+from robustness_cli.minimum import resisted
 from robustness_cli.patterns import FREE
 
 CASES = [("corner", [("friction", 0.9)]), ("tumbling", [("object.pose.angle_deg", 20)]),

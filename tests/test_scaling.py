@@ -20,8 +20,9 @@ from hypothesis import strategies as st
 from test_properties import small_scenarios
 
 import robustness_cli
-from robustness_cli import geometry, lp, units
+from robustness_cli import lp, units
 from robustness_cli.scenario.document import compose
+from robustness_cli.shapes import geometry
 
 SETTINGS = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 

@@ -34,10 +34,12 @@ from test_cli import BAD as CLI_BAD
 from test_cli import BASE as CLI_BASE
 
 import robustness_cli
-from robustness_cli import InputError, limits, meshes, schemas
+from robustness_cli import InputError, limits, schemas
 from robustness_cli.scenario import SCENARIO, spec
+from robustness_cli.scenario import rules as key_rules
 from robustness_cli.scenario.contacts import CONTACTS_GIVEN
 from robustness_cli.scenario.document import key_name
+from robustness_cli.shapes import meshes
 
 jsonschema = require_extra("jsonschema", "test")
 
@@ -250,7 +252,7 @@ def example(kind):
     if isinstance(kind, spec.Either):
         return example(kind.kinds[0])
     if isinstance(kind, spec.Section):  # the keys its table requires
-        return {r.key: example(kind.table.fields[r.key]) for r in kind.table.rules if isinstance(r, spec.Required)}
+        return {r.key: example(kind.table.fields[r.key]) for r in kind.table.rules if isinstance(r, key_rules.Required)}
     if isinstance(kind, spec.Whole):
         return kind.minimum
     if isinstance(kind, spec.Choice):
@@ -266,7 +268,7 @@ def example(kind):
 def leaves(rules):
     """The rules, those of both branches of each When in their place."""
     for r in rules:
-        if isinstance(r, spec.When):
+        if isinstance(r, key_rules.When):
             yield from leaves(r.then + r.otherwise)
         else:
             yield r
@@ -275,25 +277,25 @@ def leaves(rules):
 def breaches(rule, m, table):
     """(the rule broken, what, change of the mapping, the validator's message or None): each way of
     breaking ``rule`` in the mapping ``m`` (a When: the rules of the branch ``m`` is in)."""
-    if isinstance(rule, spec.When):
+    if isinstance(rule, key_rules.When):
         for r in rule.then if m.get(rule.key, rule.default) == rule.value else rule.otherwise:
             yield from breaches(r, m, table)
         return
     given = [k for k in getattr(rule, "keys", ()) if k in m]
-    if isinstance(rule, spec.Required) and rule.key in m:
+    if isinstance(rule, key_rules.Required) and rule.key in m:
         yield rule, f"without {rule.key}", {rule.key: None}, rule.message
-    elif isinstance(rule, spec.OneOf | spec.AnyOf) and given:
+    elif isinstance(rule, key_rules.OneOf | key_rules.AnyOf) and given:
         yield rule, f"without {' or '.join(rule.keys)}", dict.fromkeys(rule.keys), None
-    if isinstance(rule, spec.OneOf | spec.AtMostOne) and len(given) == 1:
+    if isinstance(rule, key_rules.OneOf | key_rules.AtMostOne) and len(given) == 1:
         for k in rule.keys:
             if k not in m:
                 yield rule, f"with {given[0]} and {k}", {k: example(table.fields[k])}, None
-    elif isinstance(rule, spec.Needs) and rule.key in m:
+    elif isinstance(rule, key_rules.Needs) and rule.key in m:
         yield rule, f"{rule.key} without {' or '.join(rule.others)}", dict.fromkeys(rule.others), None
-    elif isinstance(rule, spec.Excludes) and rule.key in m:
+    elif isinstance(rule, key_rules.Excludes) and rule.key in m:
         for k in rule.others:
             yield rule, f"{rule.key} with {k}", {k: example(table.fields[k])}, None
-    elif isinstance(rule, spec.Forbids):
+    elif isinstance(rule, key_rules.Forbids):
         for k in rule.keys:
             if k not in m:
                 yield rule, f"with {k}", {k: example(table.fields[k])}, rule.message.format(key=k)

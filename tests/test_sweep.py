@@ -8,7 +8,8 @@ import pytest
 from click.testing import CliRunner
 from conftest import PAPER, invoke, load_paper, strict_json
 
-from robustness_cli import InputError, sweep
+from robustness_cli import InputError
+from robustness_cli.batch import grid, sweep, table
 from robustness_cli.cli import main
 
 CORNER = PAPER / "corner.yaml"
@@ -18,7 +19,7 @@ TUMBLING = PAPER / "tumbling.yaml"
 def corner_plan(values="0.9,1.0,1.1", methods=("no-static-friction",), shard=(1, 1)):
     """A fast plan: the corner's earlier measure (about 0.06 s a point)."""
     sc = load_paper("corner")
-    return sweep.make_plan(sc, [sweep.parse_axis(f"friction={values}")], methods, shard=shard)
+    return grid.make_plan(sc, [grid.parse_axis(f"friction={values}")], methods, shard=shard)
 
 
 def rows_of(path):
@@ -34,60 +35,60 @@ def values(rows):
 # -- grid specifications ---------------------------------------------------------------------
 
 def test_range_is_inclusive_and_exact_in_decimal():
-    assert sweep.parse_axis("friction=0:0.3:0.1").values == (0.0, 0.1, 0.2, 0.3)
-    assert sweep.parse_axis("friction=0:2:0.1").values[-1] == 2.0
-    assert len(sweep.parse_axis("friction=0:2:0.1").values) == 21
-    assert sweep.parse_axis("object.pose.angle_deg=0:40:15").values == (0.0, 15.0, 30.0)
+    assert grid.parse_axis("friction=0:0.3:0.1").values == (0.0, 0.1, 0.2, 0.3)
+    assert grid.parse_axis("friction=0:2:0.1").values[-1] == 2.0
+    assert len(grid.parse_axis("friction=0:2:0.1").values) == 21
+    assert grid.parse_axis("object.pose.angle_deg=0:40:15").values == (0.0, 15.0, 30.0)
 
 
 def test_lists_single_values_and_yaml_values():
-    assert sweep.parse_axis("friction=0.5,1, 1.5").values == (0.5, 1, 1.5)
-    assert sweep.parse_axis("settings.search=fast,exhaustive").values == ("fast", "exhaustive")
-    assert sweep.parse_axis("friction=0.7").values == (0.7,)
-    assert sweep.parse_axis("object.pose.axis=[1, 0, 0]").values == ([1, 0, 0],)
+    assert grid.parse_axis("friction=0.5,1, 1.5").values == (0.5, 1, 1.5)
+    assert grid.parse_axis("settings.search=fast,exhaustive").values == ("fast", "exhaustive")
+    assert grid.parse_axis("friction=0.7").values == (0.7,)
+    assert grid.parse_axis("object.pose.axis=[1, 0, 0]").values == ([1, 0, 0],)
 
 
 def test_numbers_in_exponent_notation_in_ranges_and_lists():
-    assert sweep.parse_axis("object.mass=1e-6:3e-6:1e-6").values == (1e-6, 2e-6, 3e-6)
-    assert sweep.parse_axis("friction=1E-1,2e0").values == (0.1, 2.0)
+    assert grid.parse_axis("object.mass=1e-6:3e-6:1e-6").values == (1e-6, 2e-6, 3e-6)
+    assert grid.parse_axis("friction=1E-1,2e0").values == (0.1, 2.0)
     with pytest.raises(InputError, match="1e999 is beyond the range of float64"):
-        sweep.parse_axis("friction=0:1e999:1")
+        grid.parse_axis("friction=0:1e999:1")
 
 
 @pytest.mark.parametrize("text", ["friction", "=1", "friction=", "friction=1:2", "friction=0:1:0",
                                   "friction=1:0:0.1", "friction=a:b:c", "friction=0:1:-0.1"])
 def test_bad_grid_specifications(text):
     with pytest.raises(InputError):
-        sweep.parse_axis(text)
+        grid.parse_axis(text)
 
 
 def test_methods_and_shards():
-    assert sweep.parse_methods(["paper,no-static-friction"]) == ("paper", "no-static-friction")
-    assert sweep.parse_methods(["all", "paper"]) == ("paper", "no-static-friction")
-    assert sweep.parse_shard("2/5") == (2, 5)
+    assert grid.parse_methods(["paper,no-static-friction"]) == ("paper", "no-static-friction")
+    assert grid.parse_methods(["all", "paper"]) == ("paper", "no-static-friction")
+    assert grid.parse_shard("2/5") == (2, 5)
     for bad in ("0/3", "4/3", "x", "1/0"):
         with pytest.raises(InputError):
-            sweep.parse_shard(bad)
+            grid.parse_shard(bad)
     with pytest.raises(InputError):
-        sweep.parse_methods(["papper"])
+        grid.parse_methods(["papper"])
 
 
 # -- the plan --------------------------------------------------------------------------------
 
 def test_paper_blocks_define_figs_6_and_9():
-    corner = sweep.make_plan(load_paper("corner"), check=False)
+    corner = grid.make_plan(load_paper("corner"), check=False)
     assert [a.path for a in corner.axes] == ["friction"]
     assert corner.axes[0].values[:3] == (0.0, 0.1, 0.2) and len(corner.axes[0].values) == 21
     assert corner.methods == ("paper", "no-static-friction")
     assert corner.rows_total == 42
-    tumbling = sweep.make_plan(load_paper("tumbling"), check=False)
+    tumbling = grid.make_plan(load_paper("tumbling"), check=False)
     assert [a.path for a in tumbling.axes] == ["object.pose.angle_deg"]
     assert tumbling.methods == ("paper",)
 
 
 def test_grid_order_first_parameter_slowest_then_method():
     sc = load_paper("corner")
-    plan = sweep.make_plan(sc, [sweep.parse_axis("friction=0.5,1"), sweep.parse_axis("object.mass=1,2")],
+    plan = grid.make_plan(sc, [grid.parse_axis("friction=0.5,1"), grid.parse_axis("object.mass=1,2")],
                            ("paper", "no-static-friction"))
     got = [(t.row, t.point, t.values, t.method) for t in plan.tasks()]
     assert got[:3] == [(0, 0, (0.5, 1), "paper"), (1, 0, (0.5, 1), "no-static-friction"),
@@ -180,7 +181,7 @@ def test_resume_refuses_a_file_of_another_sweep(tmp_path):
 
 def test_two_processes_give_the_same_rows_in_the_same_order(tmp_path):
     sc = load_paper("tumbling")
-    plan = sweep.make_plan(sc, [sweep.parse_axis("object.pose.angle_deg=10,16,22,28")])
+    plan = grid.make_plan(sc, [grid.parse_axis("object.pose.angle_deg=10,16,22,28")])
     one, two = tmp_path / "one.csv", tmp_path / "two.csv"
     sweep.run(plan, one, jobs=1)
     sweep.run(plan, two, jobs=2)
@@ -190,7 +191,7 @@ def test_two_processes_give_the_same_rows_in_the_same_order(tmp_path):
 
 def test_tumbling_curve_peaks_near_twenty_degrees(tmp_path):
     sc = load_paper("tumbling")
-    plan = sweep.make_plan(sc, [sweep.parse_axis("object.pose.angle_deg=0,22,40")])
+    plan = grid.make_plan(sc, [grid.parse_axis("object.pose.angle_deg=0,22,40")])
     out = tmp_path / "t.csv"
     sweep.run(plan, out)
     r = [float(x["robustness"]) for x in rows_of(out)]
@@ -200,20 +201,20 @@ def test_tumbling_curve_peaks_near_twenty_degrees(tmp_path):
 # -- shards and merge ------------------------------------------------------------------------
 
 def test_shards_merge_to_the_full_sweep(tmp_path):
-    grid = "0.6,0.8,1.0,1.2,1.4"
+    frictions = "0.6,0.8,1.0,1.2,1.4"
     full = tmp_path / "full.csv"
-    sweep.run(corner_plan(grid), full)
+    sweep.run(corner_plan(frictions), full)
     shards = []
     for k in (1, 2, 3):
         p = tmp_path / f"shard-{k}.csv"
-        sweep.run(corner_plan(grid, shard=(k, 3)), p)
+        sweep.run(corner_plan(frictions, shard=(k, 3)), p)
         shards.append(p)
     merged = tmp_path / "merged.csv"
-    assert sweep.merge(shards[::-1], merged) == 5
+    assert table.merge(shards[::-1], merged) == 5
     assert values(rows_of(merged)) == values(rows_of(full))
     with pytest.raises(InputError, match="rows missing"):
-        sweep.merge(shards[:2], tmp_path / "partial.csv")
-    assert sweep.merge(shards[:2], tmp_path / "partial.csv", partial=True) == 4
+        table.merge(shards[:2], tmp_path / "partial.csv")
+    assert table.merge(shards[:2], tmp_path / "partial.csv", partial=True) == 4
 
 
 def test_merge_refuses_shards_of_different_sweeps(tmp_path):
@@ -221,7 +222,7 @@ def test_merge_refuses_shards_of_different_sweeps(tmp_path):
     sweep.run(corner_plan("0.6,0.8", shard=(1, 2)), a)
     sweep.run(corner_plan("0.6,0.9", shard=(2, 2)), b)
     with pytest.raises(InputError, match="another sweep"):
-        sweep.merge([a, b], tmp_path / "m.csv")
+        table.merge([a, b], tmp_path / "m.csv")
     assert not (tmp_path / "m.csv").exists()
 
 

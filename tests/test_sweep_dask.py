@@ -12,14 +12,16 @@ import time
 import pytest
 from conftest import PAPER, ROBUSTNESS, invoke, load_paper, require_extra, strict_json
 
-from robustness_cli import InputError, sweep, sweep_dask
+from robustness_cli import InputError
+from robustness_cli.batch import cluster as sweep_dask
+from robustness_cli.batch import grid, sweep
 
 CORNER = PAPER / "corner.yaml"
 GRID = "friction=0:2.05:0.05"  # 42 points
 
 
 def corner_plan():
-    return sweep.make_plan(load_paper("corner"), [sweep.parse_axis(GRID)], ("paper",))
+    return grid.make_plan(load_paper("corner"), [grid.parse_axis(GRID)], ("paper",))
 
 
 def values(path):
@@ -47,10 +49,10 @@ def reference(tmp_path_factory):
 
 def _count_kinematics():
     """On a worker: clear the kinematics cache and count lookups and enumerations from now on."""
-    from robustness_cli import kinematics
+    from robustness_cli.kinematics import virtual_sliding as kinematics
     from robustness_cli.measure import search
 
-    kinematics._MEMO.clear()
+    kinematics.forget_enumerations()
     counts = {"lookups": 0, "enumerations": 0}
     lookup = getattr(search.maximal_patterns, "__wrapped__", search.maximal_patterns)
     enumerate_ = getattr(kinematics.maximal_by_flats, "__wrapped__", kinematics.maximal_by_flats)
@@ -69,7 +71,7 @@ def _count_kinematics():
 
 
 def _read_counts():
-    from robustness_cli import kinematics
+    from robustness_cli.kinematics import virtual_sliding as kinematics
 
     return dict(kinematics._test_counts)
 
@@ -190,7 +192,7 @@ def test_jobs_and_scheduler_together_are_refused(tmp_path):
 
 @pytest.mark.slow  # the module's two-worker cluster
 def test_the_api_takes_a_scheduler_address(client, reference, tmp_path):
-    plan = sweep.make_plan(load_paper("corner"), [sweep.parse_axis("friction=0.1,0.2")], ("paper",))
+    plan = grid.make_plan(load_paper("corner"), [grid.parse_axis("friction=0.1,0.2")], ("paper",))
     out = tmp_path / "s.csv"
     summary = sweep.run(plan, out, scheduler=client.scheduler.address)
     assert (summary.computed, summary.errors) == (2, 0)
@@ -205,7 +207,7 @@ def test_a_cluster_sweep_into_a_symlink_resumes_and_rewrites_its_target_in_grid_
     link, jl_link = tmp_path / "rows.csv", tmp_path / "rows.jsonl"
     link.symlink_to("d/real.csv")
     jl_link.symlink_to("d/real.jsonl")
-    odd = sweep.make_plan(load_paper("corner"), [sweep.parse_axis(GRID)], ("paper",), shard=(2, 2))
+    odd = grid.make_plan(load_paper("corner"), [grid.parse_axis(GRID)], ("paper",), shard=(2, 2))
     sweep.run(odd, link, jl_link, jobs=1)  # rows 1, 3, ..., 41: the cluster's rows go in before them
     assert len((tmp_path / "d" / "real.csv").read_text().splitlines()) == 22
     summary = sweep.run(corner_plan(), link, jl_link, resume=True, scheduler=client)

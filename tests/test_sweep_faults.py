@@ -15,14 +15,15 @@ import time
 import pytest
 from conftest import PAPER, ROBUSTNESS, invoke, load_paper
 
-from robustness_cli import InputError, sweep
+from robustness_cli import InputError
+from robustness_cli.batch import grid, sweep, table
 
 CORNER = PAPER / "corner.yaml"
 FAST = ("--method", "no-static-friction")  # the corner's earlier measure: about 0.06 s a point
 
 
 def corner_plan(*specs, methods=("no-static-friction",), shard=(1, 1)):
-    return sweep.make_plan(load_paper("corner"), [sweep.parse_axis(s) for s in specs], methods, shard=shard)
+    return grid.make_plan(load_paper("corner"), [grid.parse_axis(s) for s in specs], methods, shard=shard)
 
 
 def lines_of(path):
@@ -37,8 +38,8 @@ def robustness_exe():
 
 def test_a_large_grid_validates_only_its_first_point_before_work(monkeypatch):
     calls = []
-    real = sweep.point_scenario
-    monkeypatch.setattr(sweep, "point_scenario", lambda plan, values: calls.append(values) or real(plan, values))
+    real = grid.point_scenario
+    monkeypatch.setattr(grid, "point_scenario", lambda plan, values: calls.append(values) or real(plan, values))
     plan = corner_plan("friction=0:9.99:0.01", "object.mass=1:100:1")
     assert plan.points == 100_000
     assert calls == [(0.0, 1.0)]
@@ -66,7 +67,7 @@ def test_a_point_refused_later_is_a_row_error_and_the_sweep_goes_on(tmp_path):
     assert (summary.computed, summary.errors, summary.invalid) == (3, 1, 1)
     rows = list(csv.DictReader(out.open()))
     assert [r["status"] for r in rows] == ["ok", "error", "ok"]
-    assert rows[1]["note"].startswith(sweep.INVALID_POINT)
+    assert rows[1]["note"].startswith(grid.INVALID_POINT)
     assert str(CORNER) in rows[1]["note"] and "friction=-1" in rows[1]["note"]
     assert summary.first_invalid == rows[1]["note"]
 
@@ -249,7 +250,7 @@ def test_merge_refuses_a_row_that_is_not_in_the_grid(finished, tmp_path, column,
     _, src, _ = finished
     bad = edited_csv(src, tmp_path / "bad.csv", 5, column, value)
     with pytest.raises(InputError) as exc:
-        sweep.merge([bad], tmp_path / "m.csv")
+        table.merge([bad], tmp_path / "m.csv")
     assert exc.value.file == str(bad) and exc.value.line == 5 and words in exc.value.message
     assert not (tmp_path / "m.csv").exists()
     res = invoke("merge", bad, "-o", tmp_path / "m.csv")
@@ -262,7 +263,7 @@ def test_merge_keeps_a_partial_file_whose_rows_fit_the_grid(finished, tmp_path):
     lines = lines_of(src)
     part = tmp_path / "part.csv"
     part.write_text(lines[0] + lines[1] + lines[3])  # rows 0 and 2: the first method of points 0 and 1
-    assert sweep.merge([part], tmp_path / "m.csv", partial=True) == 2
+    assert table.merge([part], tmp_path / "m.csv", partial=True) == 2
 
 
 # -- messages of the sweep's own options name the scenario file ------------------------------

@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import limits
 from ..errors import InputError
-from . import spec
+from . import rules, spec
 from .contacts import CONTACT_KEYS, CONTACTS, CONTACTS_GIVEN, FINGER_KEYS, FINGERS, PLANE_KEYS, PLANES, all_contacts
 from .data import Axis, Contact, Expectation, RigidObject, Scenario, Settings, SweepBlock
 from .document import Document, compose, key_name
@@ -44,7 +44,7 @@ SCENARIO = spec.Table("scenario", "A robustness_cli scenario: the object, its co
                           "sweep": SWEEP,
                           "environment": spec.Nullable(PLANES),
                           "fingers": spec.Nullable(FINGERS),
-                      }, rules=(spec.Required("object", "expected a mapping, got nothing"), CONTACTS_GIVEN))
+                      }, rules=(rules.Required("object", "expected a mapping, got nothing"), CONTACTS_GIVEN))
 TOP_KEYS = SCENARIO.keys
 
 __all__ = ["Axis", "Contact", "Document", "Expectation", "InputError", "RigidObject", "Scenario", "Settings",

@@ -7,25 +7,26 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .. import bodies, environment, geometry, limits, tolerances
-from . import spec
+from .. import limits, tolerances
+from ..shapes import bodies, environment, geometry
+from . import rules, spec
 from .data import Contact
 from .document import key_name
 
-NORMAL = spec.OneOf(("normal", "world_normal"), missing="missing normal (inward, object frame) or world_normal "
+NORMAL = rules.OneOf(("normal", "world_normal"), missing="missing normal (inward, object frame) or world_normal "
                     "(world frame)", many="give normal or world_normal, not both")
-NORMAL_ONCE = spec.AtMostOne(("normal", "world_normal"), "give normal or world_normal, not both")
-SLIDING_ONCE = spec.AtMostOne(("sliding", "world_sliding"), "give sliding or world_sliding, not both")
-TANGENT_ONCE = spec.AtMostOne(("tangent", "world_tangent"), "give tangent or world_tangent, not both")
-FORCE_MODE = spec.When("mode", "force", "position",
-                       then=(spec.Required("normal_force", "missing: a finger in force mode needs its commanded "
+NORMAL_ONCE = rules.AtMostOne(("normal", "world_normal"), "give normal or world_normal, not both")
+SLIDING_ONCE = rules.AtMostOne(("sliding", "world_sliding"), "give sliding or world_sliding, not both")
+TANGENT_ONCE = rules.AtMostOne(("tangent", "world_tangent"), "give tangent or world_tangent, not both")
+FORCE_MODE = rules.When("mode", "force", "position",
+                       then=(rules.Required("normal_force", "missing: a finger in force mode needs its commanded "
                                            "normal force"),),
-                       otherwise=(spec.Forbids(("normal_force",), "only a finger in force mode has a commanded "
+                       otherwise=(rules.Forbids(("normal_force",), "only a finger in force mode has a commanded "
                                                "normal force"),))
-FINGER_ONLY = spec.When("touches", "finger", "environment", then=(FORCE_MODE,),
-                        otherwise=(spec.Forbids(("mode", "normal_force", "jacobian"),
+FINGER_ONLY = rules.When("touches", "finger", "environment", then=(FORCE_MODE,),
+                        otherwise=(rules.Forbids(("mode", "normal_force", "jacobian"),
                                                 "only a finger contact (touches: finger) has {key}"),))
-WHERE = spec.OneOf(("position", "face", "line"),
+WHERE = rules.OneOf(("position", "face", "line"),
                    missing="needs exactly one of position, face (a polygon) or line (two end points)",
                    many="needs exactly one of position, face (a polygon) or line (two end points), got {given}",
                    many_at_section=True)
@@ -57,7 +58,7 @@ CONTACT = spec.Table("contact", "A point contact, or a face or line expanded to 
     "touches": spec.Choice(("environment", "finger"), "what the contact is with: environment (default) or finger"),
     **{k: _FINGER_FIELDS[k] for k in ("mode", "normal_force", "friction", "sliding", "world_sliding", "tangent",
                                       "world_tangent", "jacobian")},
-}, rules=(spec.Required("name", "missing (every contact needs a name)"), WHERE, NORMAL, FINGER_ONLY, SLIDING_ONCE,
+}, rules=(rules.Required("name", "missing (every contact needs a name)"), WHERE, NORMAL, FINGER_ONLY, SLIDING_ONCE,
           TANGENT_ONCE))
 PLANE = spec.Table("plane", "A plane of the environment: the contacts are where the posed object touches it.", {
     "name": spec.Name("unique; the contacts are named after it", "plane"),
@@ -69,9 +70,9 @@ PLANE = spec.Table("plane", "A plane of the environment: the contacts are where 
     "world_tangent": _FINGER_FIELDS["world_tangent"],
     "tolerance": spec.Number("a vertex this close to the plane touches it (a distance); default 1e-6 times the "
                              "object's size", minimum=0.0, quantity=limits.LENGTH),
-}, rules=(spec.Required("name", "missing (every plane needs a name)"),
-          spec.Required("point", "missing (a point of the plane, world frame)"),
-          spec.Required("normal", "missing (the plane's normal, world frame, toward the object)")))
+}, rules=(rules.Required("name", "missing (every plane needs a name)"),
+          rules.Required("point", "missing (a point of the plane, world frame)"),
+          rules.Required("normal", "missing (the plane's normal, world frame, toward the object)")))
 FINGER = spec.Table("finger", "A finger at a point of the object's surface; its normal is that of the face there.", {
     "name": spec.Name("unique", "contact"),
     "position": spec.Vector(3, "a point of the object's surface, object frame", quantity=limits.LENGTH),
@@ -80,8 +81,8 @@ FINGER = spec.Table("finger", "A finger at a point of the object's surface; its 
     **_NORMALS,
     **{k: _FINGER_FIELDS[k] for k in ("friction", "sliding", "world_sliding", "tangent", "world_tangent",
                                       "jacobian")},
-}, rules=(spec.Required("name", "missing (every contact needs a name)"),
-          spec.Required("position", "missing (a point of the object's surface, object frame)"),
+}, rules=(rules.Required("name", "missing (every contact needs a name)"),
+          rules.Required("position", "missing (a point of the object's surface, object frame)"),
           NORMAL_ONCE, SLIDING_ONCE, TANGENT_ONCE, FORCE_MODE))
 
 CONTACTS = spec.ListOf(spec.Section(CONTACT), "contacts", "the contacts as written (beside those of environment "

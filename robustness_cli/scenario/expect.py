@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from .. import limits
-from . import spec
+from . import rules, spec
 from .data import Expectation
 from .document import key_name
 from .settings import METHODS
 
 STATUSES = ("ok", "unbounded", "no-equilibrium")
-CONDITION = spec.AnyOf(("robustness", "status", "at_most", "at_least"), "needs robustness, status, at_most or at_least")
+CONDITION = rules.AnyOf(("robustness", "status", "at_most", "at_least"),
+                        "needs robustness, status, at_most or at_least")
 EXPECT = spec.Table("expect", "One case of robustness check: the conditions its result must meet.", {
     "method": spec.Choice(METHODS, "the measure for this case; default the scenario's"),
     "set": spec.Overrides("overrides for this case: dotted path -> value, as --set"),

@@ -6,8 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import bodies, environment, geometry, limits, meshes, tolerances
-from . import spec
+from .. import limits, tolerances
+from ..shapes import bodies, environment, geometry, meshes
+from . import rules, spec
 from .data import RigidObject
 
 POSE = spec.Table("pose", "The object's orientation in the world (object -> world) and its position: a point x of "
@@ -20,31 +21,31 @@ POSE = spec.Table("pose", "The object's orientation in the world (object -> worl
                                            quantity=limits.LENGTH),
                       "translation": spec.Vector(3, "moves the object after the rotation, world frame",
                                                  quantity=limits.LENGTH),
-                  }, rules=(spec.Excludes("matrix", ("axis", "angle_deg"),
+                  }, rules=(rules.Excludes("matrix", ("axis", "angle_deg"),
                                           "give matrix, or axis and angle_deg, not both"),))
 POLYHEDRON = spec.Table("polyhedron", "A convex polyhedron of uniform density, object frame.", {
     "vertices": spec.Points("its corners, object frame", most=limits.MAX_VERTICES, what="vertices"),
     "faces": spec.IndexLists("its faces as lists of vertex indices (either orientation); default the convex "
                              "hull of the vertices", most=limits.MAX_FACES),
-}, rules=(spec.Required("vertices", "missing (the polyhedron's corners, object frame)"),))
+}, rules=(rules.Required("vertices", "missing (the polyhedron's corners, object frame)"),))
 MESH = spec.Table("mesh", "A triangle mesh file (STL, OBJ, PLY, OFF, GLB; needs the mesh extra). Watertight, it "
                   "gives the mass properties (uniform density); its convex hull touches planes and fingers.", {
                       "file": spec.FileName("the mesh file, relative to the scenario file's folder"),
                       "scale": spec.Number("multiplies every coordinate of the file (0.001: millimetres to "
                                            "metres); default 1", minimum=0.0, strict=True),
-                  }, rules=(spec.Required("file", "missing (the mesh file's path, relative to the scenario file)"),))
+                  }, rules=(rules.Required("file", "missing (the mesh file's path, relative to the scenario file)"),))
 
-MASS_OR_DENSITY = spec.OneOf(("mass", "density"),
+MASS_OR_DENSITY = rules.OneOf(("mass", "density"),
                              missing="missing (the object's mass, or its density with box, polyhedron or mesh)",
                              many="give mass or density, not both", missing_at="mass")
-ONE_SHAPE = spec.AtMostOne(("box", "polyhedron", "inertia"), "give one of box, polyhedron or inertia, not {both}")
-ONE_BODY = spec.AtMostOne(("box", "polyhedron", "mesh"), "give one of box, polyhedron or mesh, not {both}")
-DENSITY_NEEDS_SHAPE = spec.Needs("density", ("box", "polyhedron", "mesh"),
+ONE_SHAPE = rules.AtMostOne(("box", "polyhedron", "inertia"), "give one of box, polyhedron or inertia, not {both}")
+ONE_BODY = rules.AtMostOne(("box", "polyhedron", "mesh"), "give one of box, polyhedron or mesh, not {both}")
+DENSITY_NEEDS_SHAPE = rules.Needs("density", ("box", "polyhedron", "mesh"),
                                  "a density needs the object's shape: box, polyhedron or mesh")
-SHAPE_GIVEN = spec.AnyOf(("box", "polyhedron", "mesh", "inertia"),
+SHAPE_GIVEN = rules.AnyOf(("box", "polyhedron", "mesh", "inertia"),
                          "needs box (its size), polyhedron (its vertices), mesh (a mesh file) or inertia "
                          "(a 3 x 3 tensor about the centre of mass)")
-POLYHEDRON_COM = spec.Excludes("polyhedron", ("center_of_mass",),
+POLYHEDRON_COM = rules.Excludes("polyhedron", ("center_of_mass",),
                                "follows from the polyhedron (uniform density); do not give it")
 OBJECT = spec.Table("object", "The rigid object: its mass properties, shape and pose.", {
     "box": spec.Vector(3, "sides [a, b, c] of a uniform box centred on the object-frame origin",

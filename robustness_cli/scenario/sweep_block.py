@@ -13,20 +13,20 @@ from decimal import Decimal, InvalidOperation
 
 from .. import limits
 from ..errors import InputError
-from . import fields, spec
+from . import fields, rules, spec
 from .data import Axis, SweepBlock
 from .settings import METHODS
 
 MAX_POINTS = limits.MAX_GRID_POINTS
 RANGE = spec.Table("range", "start, start + step, ... up to stop inclusive.", {
     "start": spec.Number(), "stop": spec.Number(), "step": spec.Number("positive")},
-    rules=tuple(spec.Required(k, "missing (a range needs start, stop and step)") for k in ("start", "stop", "step")))
+    rules=tuple(rules.Required(k, "missing (a range needs start, stop and step)") for k in ("start", "stop", "step")))
 GRID = spec.Grid(RANGE, "dotted scenario path -> a range {start, stop, step} or a list of values")
 METHOD_LIST = spec.OneOrList(spec.Choice(METHODS), "a method or a list of methods: one row per point and method",
                              nonempty=True)
 BLOCK = spec.Table("sweep", "The grid the scenario sweeps by default (robustness sweep).", {
     "parameters": GRID, "methods": METHOD_LIST},
-    rules=(spec.Required("parameters", GRID.message),))
+    rules=(rules.Required("parameters", GRID.message),))
 SWEEP = spec.Nullable(spec.Section(BLOCK))
 BLOCK_KEYS = BLOCK.keys
 RANGE_KEYS = RANGE.keys

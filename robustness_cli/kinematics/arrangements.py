@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import limits
-from .tolerances import RANK_TOL
+from .. import limits
+from ..tolerances import RANK_TOL
 
 
 @dataclass(frozen=True, eq=False)
@@ -122,10 +122,10 @@ def varies_off(forms, rowspace) -> bool:
 
 def row_space(a, tol=RANK_TOL) -> np.ndarray:
     """Orthonormal basis (columns) of the row space of ``a`` (h, d)."""
-    return _orthonormal_rows(np.asarray(a, dtype=float), tol)[0]
+    return orthonormal_rows(np.asarray(a, dtype=float), tol)[0]
 
 
-def _orthonormal_rows(a, tol=RANK_TOL):
+def orthonormal_rows(a, tol=RANK_TOL):
     """Orthonormal basis (columns) of the row space of ``a``, and of its complement."""
     d = a.shape[1]
     if a.shape[0] == 0:
@@ -137,7 +137,7 @@ def _orthonormal_rows(a, tol=RANK_TOL):
 
 def null_space(a, tol=RANK_TOL):
     """Orthonormal basis (columns) of {x : a x = 0}."""
-    return _orthonormal_rows(np.atleast_2d(a), tol)[1] if len(a) else np.eye(np.shape(a)[1])
+    return orthonormal_rows(np.atleast_2d(a), tol)[1] if len(a) else np.eye(np.shape(a)[1])
 
 
 def complements(us) -> np.ndarray:

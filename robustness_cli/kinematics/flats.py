@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import arrangements, limits, tolerances
-from .errors import ScenarioTooLarge
-from .tolerances import RANK_TOL
+from .. import limits, tolerances
+from ..errors import ScenarioTooLarge
+from ..tolerances import RANK_TOL
+from . import arrangements
 
 
 def free_normals(forms, theta_cols, rows_per_contact: int):
@@ -319,7 +320,7 @@ def cone_rays(a):
     dim = a.shape[1]
     norms = np.linalg.norm(a, axis=1)
     rows = a[norms > tolerances.ZERO_LENGTH] / norms[norms > tolerances.ZERO_LENGTH][:, None]
-    space, lineality = arrangements._orthonormal_rows(rows)
+    space, lineality = arrangements.orthonormal_rows(rows)
     w = space.shape[1]
     if w == 0:
         return np.zeros((0, dim)), lineality
@@ -441,7 +442,7 @@ def _face_forms(face, z, slide, rays, lineality, normals_all, lines, on_plane, j
     they take on the face, every cell meets Λ, where every normal vanishes; a contact whose
     lines all vary along Λ then joins every cell there."""
     p = lines.shape[0]
-    span = arrangements._orthonormal_rows(np.vstack([lineality.T, rays[face]]))[0]
+    span = arrangements.orthonormal_rows(np.vstack([lineality.T, rays[face]]))[0]
     sl = np.flatnonzero(slide)
     slide_forms = (lines[:, sl] @ span).transpose(1, 0, 2).reshape(p * len(sl), span.shape[1])
     if (joins_lineality & ~slide).any():

@@ -2,9 +2,9 @@
 
 The plan is sent once to every worker (``scatter`` with ``broadcast``) and each task names it
 by its key, so a task carries one grid point and a method, not the plan; each worker keeps its
-own kinematics cache (``kinematics._MEMO``) across the tasks it runs, as a ``--jobs`` process
+own kinematics cache (``kinematics.maximal_patterns``) across the tasks it runs, as a ``--jobs`` process
 does. At most ``window`` tasks are on the cluster at once; rows come back as they complete and
-:func:`robustness_cli.sweep.run` writes each one at once, putting the files in grid order at the
+:func:`robustness_cli.batch.sweep.run` writes each one at once, putting the files in grid order at the
 end. The sweep waits for the first worker to join. Needs the ``dask`` extra, on the client and
 on every worker, beside this package.
 """
@@ -14,8 +14,8 @@ from __future__ import annotations
 import itertools
 import uuid
 
-from . import sweep
-from .errors import InputError
+from ..errors import InputError
+from .grid import compute
 
 INSTALL_HINT = "--scheduler needs Dask distributed: pip install 'robustness-cli[dask]'"
 
@@ -61,7 +61,7 @@ def connect(scheduler):
 
 def _evaluate(plan, task):
     """One row, on a worker (the scattered plan arrives as the worker's own object)."""
-    return sweep.compute(plan, task)
+    return compute(plan, task)
 
 
 def results(plan, tasks, scheduler, window: int | None = None):

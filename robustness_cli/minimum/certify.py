@@ -39,25 +39,18 @@ bracket cannot close because of them, the status says so instead of a bound that
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import nnls
 
-try:  # the compiled routine behind scipy.optimize.nnls, without its argument checks
-    from scipy.optimize._slsqplib import nnls as _compiled_nnls
-except ImportError:  # pragma: no cover - other SciPy versions
-    _compiled_nnls = None
-
-from . import geometry, tolerances
-from .contact_model import ContactModel, paper_directions
-from .errors import InputError
-from .measure import PatternSearch, force_lp
-from .patterns import FREE, describe
-from .resisted import inverse_offsets, resisted_set, values
+from .. import tolerances
+from ..errors import InputError
+from ..shapes import geometry
+from .exact import ExactValue
+from .pool import FacetPool, Frontier, VertexMesh
+from .tiling import first_tiling, least_distance, longest_edges, min_norm_point, probe_point
 
 INF = float("inf")
 DEFAULT_GAP = 0.01
@@ -96,7 +89,7 @@ class Certified:
         """The gap reached within ``seconds`` of the start (None before the first bound)."""
         for t, _, lower, upper in reversed(self.trace):
             if t <= seconds:
-                return _gap(lower, upper)
+                return relative_gap(lower, upper)
         return None
 
 
@@ -115,7 +108,7 @@ def certify(result, gap: float = DEFAULT_GAP, budget: int = DEFAULT_BUDGET,
     ``budget`` bounds the cells examined (deterministic); ``max_seconds`` optionally bounds the
     wall time. The paper's value (``result.minimax``) is unchanged: the bracket is beside it."""
     check_options(gap, budget)
-    return _Bracket(result, gap, budget, max_seconds).run()
+    return Bracket(result, gap, budget, max_seconds).run()
 
 
 @dataclass(frozen=True)
@@ -132,7 +125,7 @@ class Attained:
 def upper_bound(result, evaluations: int, starts: int = 3) -> Attained:
     """The upper side alone: from the ``starts`` lowest directions of ``result``, local descents
     on the facets of the patterns met, at most ``evaluations`` exact evaluations of z."""
-    b = _Bracket(result, DEFAULT_GAP, 1, None)
+    b = Bracket(result, DEFAULT_GAP, 1, None)
     b.start()
     b.limit = evaluations
     dirs = np.asarray(result.model.directions, dtype=float)
@@ -155,301 +148,7 @@ def upper_bound(result, evaluations: int, starts: int = 3) -> Attained:
     return Attained(b.upper * b.unit, b.upper_l, b.words(), b.evaluations, b.z.lp_solves)
 
 
-def first_tiling() -> tuple[np.ndarray, np.ndarray]:
-    """The 76 directions of eq. (35) (in the order of contact_model.paper_directions) and the
-    384 simplices (vertex indices) that split each facet of the cross-polytope at its centre."""
-    dirs = paper_directions()
-    cells = []
-    for c, signs in enumerate(itertools.product((1, -1), repeat=6)):
-        facet = [2 * k + (0 if s > 0 else 1) for k, s in enumerate(signs)]
-        for drop in range(6):
-            cells.append([v for k, v in enumerate(facet) if k != drop] + [12 + c])
-    return dirs, np.array(cells, dtype=np.int64)
-
-
-def least_distance(vertices, gauges) -> tuple[np.ndarray, np.ndarray]:
-    """The joint bound of each cell: min |V mu| subject to mu >= 0 and G mu >= 1.
-
-    ``vertices`` (n, 6, 6) holds each cell's unit vertices as rows, ``gauges`` (n, K, 6) the
-    gauges g_jk = 1/z_j(v_k) of its patterns (0 where z_j is unbounded). In x = V mu the
-    constraints are A x >= b with A = [V^-T; G V^-T] (rows scaled to unit length) and b = (0, 1).
-    The dual of the least-distance problem is the NNLS min |E u - e_7|, E = [A^T; b^T]; any
-    u >= 0 bounds it by (b . u) / |A^T u|, the denominator enlarged by its rounding error.
-    Returns the bounds (n,) and the minimisers x (n, 6) (NaN where there is none)."""
-    n, k = gauges.shape[0], gauges.shape[1]
-    lower = np.zeros(n)
-    x = np.full((n, 6), np.nan)
-    if n == 0:
-        return lower, x
-    try:
-        dual = np.linalg.inv(vertices.transpose(0, 2, 1))  # rows: the cone's inward facet normals
-    except np.linalg.LinAlgError:  # a degenerate cell among them: bound it by 0 (still valid)
-        ok = np.abs(np.linalg.det(vertices)) > 0
-        lower[ok], x[ok] = least_distance(vertices[ok], gauges[ok]) if not ok.all() else (lower[ok], x[ok])
-        return lower, x
-    a = np.concatenate([dual, gauges @ dual], axis=1)  # (n, 6 + K, 6)
-    b = np.concatenate([np.zeros((n, 6)), np.ones((n, k))], axis=1)
-    scale = np.linalg.norm(a, axis=2)
-    scale = np.where(scale > 0, scale, 1.0)
-    a, b = a / scale[:, :, None], b / scale
-    e = np.ascontiguousarray(np.concatenate([a.transpose(0, 2, 1), b[:, None, :]], axis=1))  # (n, 7, 6 + K)
-    target = np.zeros(7)
-    target[6] = 1.0
-    u = np.empty((n, 6 + k))
-    for i in range(n):
-        u[i] = _nnls(e[i], target)
-    num = np.einsum("nm,nm->n", b, u)
-    den = np.linalg.norm(np.einsum("nmd,nm->nd", a, u), axis=1)
-    den = den + tolerances.BOUND_ROUNDING * u.sum(axis=1)  # |a_i| = 1: the sum bounds the cancellation
-    with np.errstate(divide="ignore", invalid="ignore"):
-        lower = np.where(den > 0, num / den, np.where(num > 0, INF, 0.0))
-        r = np.einsum("npm,nm->np", e, u) - target
-        x = -r[:, :6] / r[:, 6:7]
-    lower = np.maximum(lower * (1.0 - tolerances.BOUND_SAFETY), 0.0)
-    return lower, x
-
-
-class _Pool:
-    """Patterns whose resisted sets enter the bound: their facets, stacked pattern after pattern."""
-
-    def __init__(self, model: ContactModel):
-        self.model = model
-        self.ids: list = []  # pattern keys (index into the search's patterns, or "relaxed")
-        self.normals = np.zeros((0, 6))
-        self.offsets = np.zeros(0)
-        self.inverse = np.zeros(0)  # 1 / b_f (inf where b_f = 0, 0 where b_f < 0)
-        self.first = np.zeros(1, dtype=np.int64)  # first facet row of each pattern, and the end
-        self.cliffs = np.zeros((0, 6))  # facets with b_f = 0, beyond which z_j = 0
-        self.cliff_owner = np.zeros(0, dtype=np.int64)
-        self.rejected: dict = {}  # pattern key -> why it cannot enter
-
-    def add(self, key, pattern) -> bool:
-        """Enter a pattern; False when it is already in, or cannot enter (see ``rejected``)."""
-        if key in self.ids or key in self.rejected:
-            return False
-        rs = resisted_set(self.model, pattern)
-        if rs is None:
-            self.rejected[key] = "its wrenches do not span every direction"
-            return False
-        self.ids.append(key)
-        p = len(self.ids) - 1
-        cliffs = rs.cliffs
-        self.cliffs = np.vstack([self.cliffs, cliffs])
-        self.cliff_owner = np.concatenate([self.cliff_owner, np.full(len(cliffs), p)])
-        self.normals = np.vstack([self.normals, rs.normals])
-        self.offsets = np.concatenate([self.offsets, rs.offsets])
-        self.first = np.append(self.first, len(self.offsets))
-        self.inverse = np.concatenate([self.inverse, inverse_offsets(rs.offsets)])
-        return True
-
-    def rows_of(self, p: int) -> slice:
-        return slice(int(self.first[p]), int(self.first[p + 1]))
-
-    def values_of(self, p: int, directions) -> np.ndarray:
-        """z_j of pool pattern p at unit directions (n, 6)."""
-        rows = self.rows_of(p)
-        if rows.start == rows.stop:
-            return np.full(len(directions), INF)
-        return values(directions @ self.normals[rows].T, self.offsets[rows], None, self.inverse[rows])
-
-    def values(self, directions) -> np.ndarray:
-        """z_j at unit directions (n, 6) for every pool pattern: (n, P)."""
-        d = np.atleast_2d(directions)
-        out = np.full((len(d), len(self.ids)), INF)
-        some = np.flatnonzero(self.first[1:] > self.first[:-1])  # patterns with facets
-        if len(some):
-            out[:, some] = values(d @ self.normals.T, self.offsets, self.first[some], self.inverse)
-        return out
-
-    def active(self, direction):
-        """z_j of every pool pattern at one unit direction, and the gauge vector u_f / b_f of the
-        facet that limits it (None where none does, or where b_f = 0)."""
-        z = self.values(direction[None, :])[0]
-        prod = self.normals @ direction
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(prod > tolerances.FACET_PRODUCT, self.offsets / prod, INF)
-        out = []
-        for p in range(len(self.ids)):
-            rows = self.rows_of(p)
-            if not math.isfinite(z[p]) or rows.start == rows.stop:
-                out.append((z[p], None))
-                continue
-            f = rows.start + int(np.argmin(ratio[rows]))
-            out.append((z[p], self.normals[f] / self.offsets[f] if self.offsets[f] > 0 else None))
-        return out
-
-
-class _Mesh:
-    """The cells' vertices (one per direction), and z_j of the pool's patterns at them: NaN where
-    it was not computed (taken as not positive). Both grow by doubling; ``verts`` and ``gauge``
-    are views of the rows in use."""
-
-    def __init__(self, pool: _Pool, verts):
-        self.pool = pool
-        self._verts = np.array(verts, dtype=float)
-        self._gauge = pool.values(self._verts)  # (vertices, P)
-        self.n = len(self._verts)
-        self.index = {self._key(v): i for i, v in enumerate(self._verts)}
-
-    @property
-    def verts(self) -> np.ndarray:
-        return self._verts[:self.n]
-
-    @property
-    def gauge(self) -> np.ndarray:
-        return self._gauge[:self.n]
-
-    @staticmethod
-    def _key(v) -> bytes:
-        return np.round(v / tolerances.SAME_DIRECTION).astype(np.int64).tobytes()
-
-    def grow(self) -> None:
-        """Columns for the patterns that entered the pool, at every vertex."""
-        start = self._gauge.shape[1]
-        if len(self.pool.ids) > start:
-            fresh = np.column_stack([self.pool.values_of(p, self.verts) for p in range(start, len(self.pool.ids))])
-            self._gauge = np.hstack([self.gauge, fresh])
-
-    def add(self, points, parents) -> np.ndarray:
-        """Vertex indices of unit directions, new ones appended with their values. A point is
-        on an edge of the cell ``parents`` (vertex indices) it splits; a pattern positive at no
-        vertex of that cell is not computed there (its domain is a convex cone: it can reach
-        the point only through a sliver, and leaving it out keeps the bound valid)."""
-        ids = np.empty(len(points), dtype=np.int64)
-        fresh = []
-        keys = np.round(points / tolerances.SAME_DIRECTION).astype(np.int64)
-        for t in range(len(points)):
-            key = keys[t].tobytes()
-            m = self.index.get(key)
-            if m is None:
-                m = self.index[key] = self.n + len(fresh)
-                fresh.append(t)
-            ids[t] = m
-        if fresh:
-            new = points[fresh]
-            alive = np.any(self.gauge[parents[fresh]] > 0.0, axis=1)  # (fresh, P)
-            rows = np.full((len(fresh), self._gauge.shape[1]), np.nan)
-            for p in np.flatnonzero(alive.any(axis=0)):
-                at = np.flatnonzero(alive[:, p])
-                rows[at, p] = self.pool.values_of(int(p), new[at])
-            end = self.n + len(fresh)
-            self._verts, self._gauge = _room(self._verts, end), _room(self._gauge, end)
-            self._verts[self.n:end], self._gauge[self.n:end] = new, rows
-            self.n = end
-        return ids
-
-
-def _room(rows: np.ndarray, n: int) -> np.ndarray:
-    """``rows`` with room for at least n rows: itself, or a copy twice as long."""
-    if n <= len(rows):
-        return rows
-    out = np.empty((max(n, 2 * len(rows)),) + rows.shape[1:], dtype=rows.dtype)
-    out[:len(rows)] = rows
-    return out
-
-
-class _Frontier:
-    """The cells not yet proven above the target: their vertices, lower bounds, least-distance
-    points and longest edges, in arrays whose first ``n`` rows are live. A split cell's slot takes
-    its first child; the second children are appended."""
-
-    def __init__(self, cells, lower, x, size):
-        self.n = 0
-        self.cells = np.zeros((0, 6), dtype=np.int64)
-        self.lower, self.x, self.size = np.zeros(0), np.zeros((0, 6)), np.zeros(0)
-        self._append(cells, lower, x, size)
-
-    def _append(self, cells, lower, x, size) -> None:
-        m = self.n + len(cells)
-        self.cells, self.lower, self.x, self.size = (_room(a, m) for a in (self.cells, self.lower, self.x, self.size))
-        self.cells[self.n:m], self.lower[self.n:m], self.x[self.n:m], self.size[self.n:m] = cells, lower, x, size
-        self.n = m
-
-    def least(self) -> float:
-        return float(self.lower[:self.n].min(initial=INF))
-
-    def weakest(self, k: int) -> np.ndarray:
-        """The k cells of least bound, least first; among equal bounds (inherited from a
-        parent) the largest cells."""
-        n = self.n
-        lower, size = self.lower[:n], self.size[:n]
-        if k >= n:
-            return np.lexsort((-size, lower))
-        cut = np.partition(lower, k - 1)[k - 1]
-        below = np.flatnonzero(lower < cut)
-        tied = np.flatnonzero(lower == cut)
-        take = k - len(below)
-        if take < len(tied):
-            tied = tied[np.argpartition(-size[tied], take - 1)[:take]]
-        sel = np.concatenate([below, tied])
-        return sel[np.lexsort((-size[sel], lower[sel]))]
-
-    def drop_above(self, target) -> float:
-        """Remove the cells proven above the target; returns the least bound among them."""
-        n = self.n
-        ok = self.lower[:n] >= target
-        if not ok.any():
-            return INF
-        least = float(self.lower[:n][ok].min())
-        keep = np.flatnonzero(~ok)
-        m = len(keep)
-        self.cells[:m], self.lower[:m], self.x[:m], self.size[:m] = (self.cells[keep], self.lower[keep],
-                                                                    self.x[keep], self.size[keep])
-        self.n = m
-        return least
-
-    def replace(self, sel, children, lower, x, size, target) -> float:
-        """Split cells ``sel`` into ``children`` (first halves, then second halves); those proven
-        above the target leave. Returns the least bound of the cells that left."""
-        k = len(sel)
-        self.cells[sel], self.lower[sel], self.x[sel], self.size[sel] = children[:k], lower[:k], x[:k], size[:k]
-        self._append(children[k:], lower[k:], x[k:], size[k:])
-        return self.drop_above(target)
-
-
-class _Exact:
-    """z(l) itself, max over patterns of LP (34), with the pattern that attains it."""
-
-    def __init__(self, model: ContactModel, method: str):
-        self.model, self.method = model, method
-        if method == "paper":
-            self.search = PatternSearch(model)
-            self.patterns = self.search.patterns
-            self.start = self.search.lp_solves
-        else:
-            self.lp = force_lp(model, primal=True)
-            self.lp.set_pattern(None)
-            self.patterns = None
-
-    def __call__(self, l, cap: float = INF):
-        """(z(l), its pattern) where z(l) < cap; a value of at least the cap, and a pattern that
-        reaches it, otherwise (the search stops there)."""
-        if self.method == "paper":
-            found = self.search.along(l, cap)
-            return found.value, found.pattern
-        self.lp.set_direction(np.linalg.solve(self.model.scaling_factor, l))
-        found = self.lp.solve("LP (34) without static-friction constraints, a direction of the bracket",
-                              cap=cap, certify=False)
-        return found.value, "relaxed"
-
-    def pattern(self, key):
-        return (FREE,) * self.model.size if key == "relaxed" else self.patterns[key]
-
-    def words(self, key):
-        if key is None:
-            return None
-        if key == "relaxed":
-            return "every contact keeps its whole friction cone"
-        return describe(self.model, self.patterns[key])
-
-    @property
-    def lp_solves(self) -> int:
-        if self.method == "paper":
-            return self.search.lp_solves - self.start
-        return self.lp.solves
-
-
-class _Bracket:
+class Bracket:
     """One run of the branch and bound for one result."""
 
     def __init__(self, result, gap, budget, max_seconds):
@@ -467,8 +166,8 @@ class _Bracket:
 
     def start(self) -> None:
         res = self.result
-        self.z = _Exact(self.model, res.method)
-        self.pool = _Pool(self.model)
+        self.z = ExactValue(self.model, res.method)
+        self.pool = FacetPool(self.model)
         if res.method != "paper":
             self.pool.add("relaxed", self.z.pattern("relaxed"))
         if res.critical_direction is not None and math.isfinite(res.minimax):  # attained there
@@ -503,7 +202,7 @@ class _Bracket:
             near = [a for v, a in info if a is not None and v >= z * (1 - spread)]
             if not near or not math.isfinite(z):
                 break
-            p = _min_norm_point(np.array(near))
+            p = min_norm_point(np.array(near))
             if not np.linalg.norm(p) > 0:
                 break
             aim = p / np.linalg.norm(p)
@@ -557,9 +256,9 @@ class _Bracket:
                                 "no pattern met can enter the lower bound: " + "; ".join(reasons))
         self.polish(self.upper_l)
         self.weakest_facets()
-        mesh = self.mesh = _Mesh(self.pool, dirs)
+        mesh = self.mesh = VertexMesh(self.pool, dirs)
         lower, x = self._bounds(cells)
-        front = _Frontier(cells, lower, x, _longest_edges(mesh.verts, cells))
+        front = Frontier(cells, lower, x, longest_edges(mesh.verts, cells))
         self.cells_seen = len(cells)
         done = INF  # the least bound of the cells already proven above the target
         interval, quiet, rounds = 1, 0, 0
@@ -592,7 +291,7 @@ class _Bracket:
             before, pool_size = self.upper, len(self.pool.ids)
             probing = rounds % interval == 0
             for i in sel[:PROBES] if probing else sel[:1]:  # the weakest point every round, more when probing
-                self.exact(_inside(front.x[i], mesh.verts[front.cells[i]]))
+                self.exact(probe_point(front.x[i], mesh.verts[front.cells[i]]))
             if not everyone and self.cells_seen >= FULL_POOL_AFTER:
                 everyone = True  # few patterns, a slow bracket: every pattern enters, none left to find
                 for j, pattern in enumerate(self.z.patterns):
@@ -616,12 +315,12 @@ class _Bracket:
             cl, cx = self._bounds(children)
             cl = np.maximum(np.concatenate([front.lower[sel], front.lower[sel]]), cl)  # inside the parent
             self.cells_seen += len(children)
-            done = min(done, front.replace(sel, children, cl, cx, _longest_edges(mesh.verts, children), target))
+            done = min(done, front.replace(sel, children, cl, cx, longest_edges(mesh.verts, children), target))
         bound = min(done, front.least())
         if not front.n:
             return self._finish(bound, "closed", "")
         i = int(np.argmin(front.lower[:front.n]))
-        _, key = self.exact(_inside(front.x[i], mesh.verts[front.cells[i]]))
+        _, key = self.exact(probe_point(front.x[i], mesh.verts[front.cells[i]]))
         if key in self.pool.rejected:
             return self._finish(bound, "not-certifiable",
                                 f"where the lower bound is weakest the limiting pattern cannot enter it: "
@@ -755,7 +454,7 @@ class _Bracket:
                 lower = None
             else:
                 lower = upper  # within rounding of what is attained
-        gap = _gap(lower, upper) if lower is not None else None
+        gap = relative_gap(lower, upper) if lower is not None else None
         if status == "closed" and gap is not None and gap > self.gap + tolerances.VALUE_RTOL:
             status = "budget"
         unit = self.unit
@@ -771,47 +470,10 @@ class _Bracket:
                          self.gap, self.budget, len(self.pool.ids) if hasattr(self, "pool") else 0, trace)
 
 
-def _gap(lower, upper) -> float:
+def relative_gap(lower, upper) -> float:
     """(upper - lower) / upper, 0 when they are equal (infinite ones included)."""
     if lower == upper:
         return 0.0
     if not math.isfinite(upper) or upper <= 0:
         return 1.0
     return (upper - lower) / upper
-
-
-def _inside(x, vertices) -> np.ndarray:
-    """A probe point: a cell's least-distance point, or its centre when there is none."""
-    if np.all(np.isfinite(x)) and np.linalg.norm(x) > 0:
-        return x
-    return vertices.sum(axis=0)
-
-
-def _longest_edges(verts, cells) -> np.ndarray:
-    """The squared length of each cell's longest edge."""
-    pts = verts[cells]
-    ia, ib = np.triu_indices(6, 1)
-    return ((pts[:, ia] - pts[:, ib]) ** 2).sum(axis=2).max(axis=1)
-
-
-def _nnls(a, b) -> np.ndarray:
-    """argmin |a u - b| over u >= 0 (Lawson and Hanson), through the compiled routine when this
-    SciPy has it where expected; any answer u >= 0 is safe for the bounds that use it."""
-    if _compiled_nnls is not None:
-        try:
-            return np.asarray(_compiled_nnls(a, b, tolerances.NNLS_ITERATIONS)[0])
-        except (TypeError, ValueError):
-            pass
-    return nnls(a, b, maxiter=tolerances.NNLS_ITERATIONS)[0]
-
-
-def _min_norm_point(points) -> np.ndarray:
-    """The point of least norm in the convex hull of the rows of ``points`` (NNLS on the simplex)."""
-    k = len(points)
-    weight = 1e3 * max(1.0, float(np.max(np.abs(points))))
-    e = np.vstack([points.T, np.full((1, k), weight)])
-    target = np.zeros(points.shape[1] + 1)
-    target[-1] = weight
-    lam = _nnls(e, target)
-    total = lam.sum()
-    return lam @ points / total if total > 0 else points[0]

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import geometry, tolerances
+from .. import tolerances
+from . import geometry
 from .bodies import GeometryError, Polyhedron
 
 

@@ -18,10 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import certify, output
-from .errors import InputError
-from .measure import Result
-from .tolerances import value_slack
+from .. import output
+from ..errors import InputError
+from ..measure import Result
+from ..tolerances import value_slack
+from . import certify
 
 INF = math.inf
 DEFAULT_BUDGET = 300

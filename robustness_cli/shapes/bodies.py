@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import geometry, limits, tolerances
+from .. import limits, tolerances
+from . import geometry
 
 
 class GeometryError(ValueError):

@@ -24,12 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import tolerances
-from .arrangements import complements
-from .contact_model import ContactModel
-from .geometry import skew
-from .lp import OPTIMAL, LinearProgram
-from .patterns import FREE
+from .. import tolerances
+from ..contact_model import ContactModel
+from ..kinematics.arrangements import complements
+from ..lp import OPTIMAL, LinearProgram
+from ..patterns import FREE
+from ..shapes.geometry import skew
 
 INF = float("inf")
 

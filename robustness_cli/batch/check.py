@@ -16,9 +16,9 @@ import time
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 
-from . import api, output
-from . import scenario as scenario_mod
-from .lp import SolverError
+from .. import api, output
+from .. import scenario as scenario_mod
+from ..lp import SolverError
 
 FORMAT = "robustness-cli/check-1"
 

@@ -22,11 +22,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import flats, limits, tolerances
-from .contact_model import ContactModel
-from .geometry import skew
-from .lp import INFEASIBLE, OPTIMAL, LinearProgram
-from .patterns import pattern_text
+from .. import limits, tolerances
+from ..contact_model import ContactModel
+from ..lp import INFEASIBLE, OPTIMAL, LinearProgram
+from ..patterns import pattern_text
+from ..shapes.geometry import skew
+from . import flats
 
 INF = float("inf")
 
@@ -282,6 +283,11 @@ def enumerate_patterns(model: ContactModel, use_caches: bool = True) -> Enumerat
 
 _MEMO: dict = {}
 _MEMO_SIZE = 64
+
+
+def forget_enumerations() -> None:
+    """Empty the memory of maximal_patterns (a benchmark or test that counts enumerations)."""
+    _MEMO.clear()
 
 
 def maximal_patterns(model: ContactModel) -> Enumeration:

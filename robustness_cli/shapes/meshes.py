@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import bodies, limits, tolerances
+from .. import limits, tolerances
+from . import bodies
 
 INSTALL_HINT = "a mesh object needs trimesh: pip install 'robustness-cli[mesh]'"
 FORMATS = ("stl", "obj", "ply", "off", "glb")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import tolerances
+from .. import tolerances
 
 
 def skew(p) -> np.ndarray:

@@ -1,0 +1,214 @@
+"""The state of the bracket: the patterns whose facets enter the bound, the cells' vertices with
+the values of those patterns there, and the frontier of cells not yet proven above the target.
+Each grows by doubling (with_room)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import tolerances
+from ..contact_model import ContactModel
+from .resisted import inverse_offsets, resisted_set, values
+
+INF = float("inf")
+
+
+class FacetPool:
+    """Patterns whose resisted sets enter the bound: their facets, stacked pattern after pattern."""
+
+    def __init__(self, model: ContactModel):
+        self.model = model
+        self.ids: list = []  # pattern keys (index into the search's patterns, or "relaxed")
+        self.normals = np.zeros((0, 6))
+        self.offsets = np.zeros(0)
+        self.inverse = np.zeros(0)  # 1 / b_f (inf where b_f = 0, 0 where b_f < 0)
+        self.first = np.zeros(1, dtype=np.int64)  # first facet row of each pattern, and the end
+        self.cliffs = np.zeros((0, 6))  # facets with b_f = 0, beyond which z_j = 0
+        self.cliff_owner = np.zeros(0, dtype=np.int64)
+        self.rejected: dict = {}  # pattern key -> why it cannot enter
+
+    def add(self, key, pattern) -> bool:
+        """Enter a pattern; False when it is already in, or cannot enter (see ``rejected``)."""
+        if key in self.ids or key in self.rejected:
+            return False
+        rs = resisted_set(self.model, pattern)
+        if rs is None:
+            self.rejected[key] = "its wrenches do not span every direction"
+            return False
+        self.ids.append(key)
+        p = len(self.ids) - 1
+        cliffs = rs.cliffs
+        self.cliffs = np.vstack([self.cliffs, cliffs])
+        self.cliff_owner = np.concatenate([self.cliff_owner, np.full(len(cliffs), p)])
+        self.normals = np.vstack([self.normals, rs.normals])
+        self.offsets = np.concatenate([self.offsets, rs.offsets])
+        self.first = np.append(self.first, len(self.offsets))
+        self.inverse = np.concatenate([self.inverse, inverse_offsets(rs.offsets)])
+        return True
+
+    def rows_of(self, p: int) -> slice:
+        return slice(int(self.first[p]), int(self.first[p + 1]))
+
+    def values_of(self, p: int, directions) -> np.ndarray:
+        """z_j of pool pattern p at unit directions (n, 6)."""
+        rows = self.rows_of(p)
+        if rows.start == rows.stop:
+            return np.full(len(directions), INF)
+        return values(directions @ self.normals[rows].T, self.offsets[rows], None, self.inverse[rows])
+
+    def values(self, directions) -> np.ndarray:
+        """z_j at unit directions (n, 6) for every pool pattern: (n, P)."""
+        d = np.atleast_2d(directions)
+        out = np.full((len(d), len(self.ids)), INF)
+        some = np.flatnonzero(self.first[1:] > self.first[:-1])  # patterns with facets
+        if len(some):
+            out[:, some] = values(d @ self.normals.T, self.offsets, self.first[some], self.inverse)
+        return out
+
+    def active(self, direction):
+        """z_j of every pool pattern at one unit direction, and the gauge vector u_f / b_f of the
+        facet that limits it (None where none does, or where b_f = 0)."""
+        z = self.values(direction[None, :])[0]
+        prod = self.normals @ direction
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(prod > tolerances.FACET_PRODUCT, self.offsets / prod, INF)
+        out = []
+        for p in range(len(self.ids)):
+            rows = self.rows_of(p)
+            if not math.isfinite(z[p]) or rows.start == rows.stop:
+                out.append((z[p], None))
+                continue
+            f = rows.start + int(np.argmin(ratio[rows]))
+            out.append((z[p], self.normals[f] / self.offsets[f] if self.offsets[f] > 0 else None))
+        return out
+
+
+class VertexMesh:
+    """The cells' vertices (one per direction), and z_j of the pool's patterns at them: NaN where
+    it was not computed (taken as not positive). Both grow by doubling; ``verts`` and ``gauge``
+    are views of the rows in use."""
+
+    def __init__(self, pool: FacetPool, verts):
+        self.pool = pool
+        self._verts = np.array(verts, dtype=float)
+        self._gauge = pool.values(self._verts)  # (vertices, P)
+        self.n = len(self._verts)
+        self.index = {self._key(v): i for i, v in enumerate(self._verts)}
+
+    @property
+    def verts(self) -> np.ndarray:
+        return self._verts[:self.n]
+
+    @property
+    def gauge(self) -> np.ndarray:
+        return self._gauge[:self.n]
+
+    @staticmethod
+    def _key(v) -> bytes:
+        return np.round(v / tolerances.SAME_DIRECTION).astype(np.int64).tobytes()
+
+    def grow(self) -> None:
+        """Columns for the patterns that entered the pool, at every vertex."""
+        start = self._gauge.shape[1]
+        if len(self.pool.ids) > start:
+            fresh = np.column_stack([self.pool.values_of(p, self.verts) for p in range(start, len(self.pool.ids))])
+            self._gauge = np.hstack([self.gauge, fresh])
+
+    def add(self, points, parents) -> np.ndarray:
+        """Vertex indices of unit directions, new ones appended with their values. A point is
+        on an edge of the cell ``parents`` (vertex indices) it splits; a pattern positive at no
+        vertex of that cell is not computed there (its domain is a convex cone: it can reach
+        the point only through a sliver, and leaving it out keeps the bound valid)."""
+        ids = np.empty(len(points), dtype=np.int64)
+        fresh = []
+        keys = np.round(points / tolerances.SAME_DIRECTION).astype(np.int64)
+        for t in range(len(points)):
+            key = keys[t].tobytes()
+            m = self.index.get(key)
+            if m is None:
+                m = self.index[key] = self.n + len(fresh)
+                fresh.append(t)
+            ids[t] = m
+        if fresh:
+            new = points[fresh]
+            alive = np.any(self.gauge[parents[fresh]] > 0.0, axis=1)  # (fresh, P)
+            rows = np.full((len(fresh), self._gauge.shape[1]), np.nan)
+            for p in np.flatnonzero(alive.any(axis=0)):
+                at = np.flatnonzero(alive[:, p])
+                rows[at, p] = self.pool.values_of(int(p), new[at])
+            end = self.n + len(fresh)
+            self._verts, self._gauge = with_room(self._verts, end), with_room(self._gauge, end)
+            self._verts[self.n:end], self._gauge[self.n:end] = new, rows
+            self.n = end
+        return ids
+
+
+def with_room(rows: np.ndarray, n: int) -> np.ndarray:
+    """``rows`` with room for at least n rows: itself, or a copy twice as long."""
+    if n <= len(rows):
+        return rows
+    out = np.empty((max(n, 2 * len(rows)),) + rows.shape[1:], dtype=rows.dtype)
+    out[:len(rows)] = rows
+    return out
+
+
+class Frontier:
+    """The cells not yet proven above the target: their vertices, lower bounds, least-distance
+    points and longest edges, in arrays whose first ``n`` rows are live. A split cell's slot takes
+    its first child; the second children are appended."""
+
+    def __init__(self, cells, lower, x, size):
+        self.n = 0
+        self.cells = np.zeros((0, 6), dtype=np.int64)
+        self.lower, self.x, self.size = np.zeros(0), np.zeros((0, 6)), np.zeros(0)
+        self._append(cells, lower, x, size)
+
+    def _append(self, cells, lower, x, size) -> None:
+        m = self.n + len(cells)
+        self.cells, self.lower, self.x, self.size = (with_room(a, m)
+                                                     for a in (self.cells, self.lower, self.x, self.size))
+        self.cells[self.n:m], self.lower[self.n:m], self.x[self.n:m], self.size[self.n:m] = cells, lower, x, size
+        self.n = m
+
+    def least(self) -> float:
+        return float(self.lower[:self.n].min(initial=INF))
+
+    def weakest(self, k: int) -> np.ndarray:
+        """The k cells of least bound, least first; among equal bounds (inherited from a
+        parent) the largest cells."""
+        n = self.n
+        lower, size = self.lower[:n], self.size[:n]
+        if k >= n:
+            return np.lexsort((-size, lower))
+        cut = np.partition(lower, k - 1)[k - 1]
+        below = np.flatnonzero(lower < cut)
+        tied = np.flatnonzero(lower == cut)
+        take = k - len(below)
+        if take < len(tied):
+            tied = tied[np.argpartition(-size[tied], take - 1)[:take]]
+        sel = np.concatenate([below, tied])
+        return sel[np.lexsort((-size[sel], lower[sel]))]
+
+    def drop_above(self, target) -> float:
+        """Remove the cells proven above the target; returns the least bound among them."""
+        n = self.n
+        ok = self.lower[:n] >= target
+        if not ok.any():
+            return INF
+        least = float(self.lower[:n][ok].min())
+        keep = np.flatnonzero(~ok)
+        m = len(keep)
+        self.cells[:m], self.lower[:m], self.x[:m], self.size[:m] = (self.cells[keep], self.lower[keep],
+                                                                    self.x[keep], self.size[keep])
+        self.n = m
+        return least
+
+    def replace(self, sel, children, lower, x, size, target) -> float:
+        """Split cells ``sel`` into ``children`` (first halves, then second halves); those proven
+        above the target leave. Returns the least bound of the cells that left."""
+        k = len(sel)
+        self.cells[sel], self.lower[sel], self.x[sel], self.size[sel] = children[:k], lower[:k], x[:k], size[:k]
+        self._append(children[k:], lower[k:], x[k:], size[k:])
+        return self.drop_above(target)
