@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 import yaml
-from conftest import MESHES, invoke, strict_json
+from conftest import MESHES, invoke, require_extra, strict_json
 
 import robustness_cli
 from robustness_cli import InputError, limits
@@ -63,9 +63,9 @@ def one_line_error(res, *needles):
 # --------------------------------------------------------------------------------------------
 # the shipped mesh file and its script
 
-def test_the_committed_mesh_file_is_what_the_script_writes(tmp_path):
+def test_the_committed_mesh_files_are_what_the_script_writes(tmp_path):
     written = make_meshes().main(tmp_path)
-    assert [p.name for p in written] == ["chamfered-block.obj"]
+    assert sorted(p.name for p in written) == sorted(p.name for p in MESHES.glob("*.obj"))
     for p in written:
         assert p.read_bytes() == (MESHES / p.name).read_bytes(), "run: python scenarios/meshes/make_meshes.py"
 
@@ -304,3 +304,15 @@ def test_without_trimesh_a_mesh_scenario_says_how_to_install_it(monkeypatch):
     line = one_line_error(invoke("run", BLOCK), str(BLOCK), "object.mesh", "pip install 'robustness-cli[mesh]'")
     assert line == f"error: {BLOCK}:13: object.mesh: {meshes.INSTALL_HINT}"
     assert invoke("run", TWIN, "-q").returncode == 0  # the polyhedron twin needs nothing
+
+
+def test_the_can_is_a_closed_prism_of_the_cylinders_volume():
+    """can24.obj: 24 sides of radius 40 mm, 120 mm high; its volume is the prism's,
+    n/2 r^2 sin(2 pi / n) h, and trimesh reads it as one watertight solid."""
+    require_extra("trimesh", "mesh")
+    import trimesh
+
+    for n in (24, 48):
+        mesh = trimesh.load(MESHES / f"can{n}.obj", force="mesh")
+        assert mesh.is_watertight and len(mesh.vertices) == 2 * n + 2
+        assert mesh.volume == pytest.approx(n / 2 * 0.04 ** 2 * np.sin(2 * np.pi / n) * 0.12, rel=1e-12)
