@@ -363,5 +363,62 @@ def show(scenario, out, result_path, sets, view):
     click.echo(f"{len(sc.contacts)} contacts -> {out}", err=True)
 
 
+@main.command()
+@click.argument("scenario", type=click.Path())
+@set_option
+@click.option("--certify", "certify_on", is_flag=True,
+              help="Also simulate along the direction where each model's certified minimum is attained.")
+@click.option("--directions", "count", type=int, default=0, show_default=True, metavar="N",
+              help="Also simulate N seeded random directions.")
+@click.option("--seed", type=int, default=0, show_default=True, help="The seed of the random directions.")
+@click.option("--direction", "given", multiple=True, metavar="FX,FY,FZ,MX,MY,MZ",
+              help="Also simulate along this direction l (repeatable; normalised).")
+@click.option("--json", "json_path", metavar="PATH", help="Write the report as JSON ('-' for standard output).")
+@click.option("-o", "--output", "out", metavar="PNG",
+              help="Draw displacement and rotation against time at 0.95 and 1.05 of the critical onset.")
+@click.option("--mjcf", "mjcf_path", metavar="PATH", help="Write the MuJoCo model as MJCF (MjSpec.to_xml).")
+@click.option("--timestep", type=float, default=None, help="Seconds per step (default 2e-4).")
+@click.option("--solref", default=None, metavar="TIMECONST[,DAMPRATIO]", help="Contact solref (default 0.002,1).")
+@click.option("--solimp", default=None, metavar="DMIN,DMAX[,WIDTH[,MID,POWER]]",
+              help="Contact solimp (default 0.99,0.999,0.001,0.5,2).")
+@click.option("--noslip-iterations", type=int, default=None, help="MuJoCo's noslip iterations (default 0).")
+@click.option("--impratio", type=float, default=None, help="Friction-to-normal impedance ratio (default 10).")
+@click.option("--cone", type=click.Choice(["elliptic", "pyramidal"]), default=None, help="Friction cones (elliptic).")
+@click.option("--hold", type=float, default=None, help="Seconds a disturbance is held (default 1; a push: --travel).")
+@click.option("--travel", type=float, default=None, help="A push: metres of sliding a disturbance is held for (2).")
+@click.option("--speed", type=float, default=None, help="A push: the sliding speed, m/s (default 1).")
+@click.option("-q", "--quiet", is_flag=True, help="No terminal summary.")
+def simulate(scenario, sets, certify_on, count, seed, given, json_path, out, mjcf_path, timestep, solref, solimp,
+             noslip_iterations, impratio, cone, hold, travel, speed, quiet):
+    """Replay SCENARIO's predictions in MuJoCo: the onset of motion along each disturbance asked about."""
+    from . import simulate as sim
+    from .simulate import options
+
+    files.check_outputs([("--json", json_path), ("-o", out), ("--mjcf", mjcf_path)])
+    try:
+        directions = [options.direction(g) for g in given]
+        options.check_request(count)
+        contact = options.contact_settings(timestep, solref, solimp, noslip_iterations, impratio, cone)
+        protocol = options.protocol(hold=hold, travel=travel, speed=speed)
+        if out is not None:
+            from .simulate import onset_plot
+
+            onset_plot.pyplot()
+    except InputError as exc:
+        exc.file = scenario
+        raise
+    sc = api.load_scenario(scenario, overrides_from(sets, scenario))
+    report = sim.simulate(sc, contact, protocol, certify=certify_on, directions=count, seed=seed, given=directions,
+                          plot=out is not None)
+    if mjcf_path is not None:
+        output.write_text(mjcf_path, report.mjcf)
+    if json_path is not None:
+        output.write_text(json_path, output.dumps(sim.to_json(report)))
+    if out is not None:
+        onset_plot.render(report, out)
+    if not quiet:
+        print_out(sim.summary(report), err=files.is_stdout(json_path) or files.is_stdout(mjcf_path))
+
+
 if __name__ == "__main__":
     main()
