@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: venv demo test test-fast lint bench check schemas meshes figures figures-refined clean
+.PHONY: venv demo test test-fast lint bench check schemas meshes figures figures-refined validate clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -38,12 +38,13 @@ bench: venv
 check: venv
 	$(BIN)/robustness check scenarios/paper/*.yaml
 
-## schemas: the JSON Schemas of scenario files, run --json and check --json, into schemas/ (the
+## schemas: the JSON Schemas of scenario files, run --json, check --json and simulate --json, into schemas/ (the
 ## scenario files name schemas/scenario.schema.json on their first line; a test checks they are current)
 schemas: venv
 	$(BIN)/robustness schema scenario -o schemas/scenario.schema.json
 	$(BIN)/robustness schema result -o schemas/result.schema.json
 	$(BIN)/robustness schema check -o schemas/check.schema.json
+	$(BIN)/robustness schema simulate -o schemas/simulate.schema.json
 
 ## meshes: the mesh files of scenarios/meshes/, from scenarios/meshes/make_meshes.py
 meshes: venv
@@ -71,6 +72,11 @@ figures-refined: venv
 		--set settings.friction_model=refined --jobs $(JOBS) -o docs/fig9-tumbling-refined.csv
 	$(BIN)/robustness plot docs/fig9-tumbling.csv docs/fig9-tumbling-refined.csv --label paper --label refined \
 		-o docs/fig9-tumbling-models.png --title "Tumbling a cuboid: the paper's friction model and the refined one"
+
+## validate: every paper scenario's predictions (geometry versions, both models, --certify) replayed in
+## MuJoCo, predicted against simulated, into docs/validation.md (robustness simulate, the sim extra)
+validate: venv
+	$(BIN)/python -m robustness_cli.simulate.validate docs/validation.md
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache

@@ -325,10 +325,10 @@ def check(scenarios, json_path, junit_path, quiet):
 
 
 @main.command()
-@click.argument("name", type=click.Choice(["scenario", "result", "check"]))
+@click.argument("name", type=click.Choice(["scenario", "result", "check", "simulate"]))
 @click.option("-o", "--output", "out", default="-", metavar="PATH", show_default=True, help="Where to write it.")
 def schema(name, out):
-    """Print the JSON Schema (draft 2020-12) of scenario files, of run --json or of check --json."""
+    """Print the JSON Schema (draft 2020-12) of scenario files, of run --json, check --json or simulate --json."""
     from . import schemas
 
     files.check_outputs([("-o", out)])

@@ -1,4 +1,4 @@
-"""JSON Schemas (draft 2020-12): the scenario format, run's JSON and check's JSON.
+"""JSON Schemas (draft 2020-12): the scenario format, run's JSON, check's JSON and simulate's JSON.
 
 The scenario schema is built from the tables the validator checks with (scenario/spec.py): the
 keys of every section, what each holds and the rules between them. The two output schemas are
@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 from . import certify, check, output
 from .scenario import METHODS, SCENARIO, SEARCHES, SETTINGS, STATUSES, spec
+from .simulate import report as sim_report
 
 DRAFT = "https://json-schema.org/draft/2020-12/schema"
 
@@ -186,6 +187,55 @@ CHECK_KEYS = {
 }
 
 
+#: simulate --json, format robustness-cli/simulate-1 (simulate/present.py)
+SIMULATE_MOTION = obj({
+    "changed": Key(BOOLEAN, about="whether a point of the object moved the motion tolerance"),
+    "text": TEXT,
+    "slip": Key({"type": "array", "items": TEXT}, about="contacts that slip (a sliding one: its sliding changes)"),
+    "separate": Key({"type": "array", "items": TEXT}, about="contacts that separate"),
+    "axis": Key(nullable(VECTOR), about="world frame: the object turns about it (null: it does not turn)"),
+    "angle_deg": NUMBER,
+    "displacement": Key(NUMBER, about="the largest point displacement, relative to the object's size"),
+    "translation": Key(VECTOR, about="the centre of mass' displacement, world frame"),
+}, "the motion at the end of the trial at the onset (at the search cap when nothing changed)")
+SIMULATE_RESTING = {"type": "array", "items": obj({
+    "partner": TEXT, "normal": NUMBER, "tangential": NUMBER,
+    "utilisation": Key(nullable(NUMBER), about="the largest |f_t| / (mu f_n) over its contacts"),
+})}
+SIMULATE_KEYS = {
+    "format": Key({"const": sim_report.FORMAT}),
+    "scenario": obj({"name": TEXT, "path": nullable(TEXT), "sha256": TEXT, "overrides": {"type": "object"}}),
+    "models": Key({"type": "object", "additionalProperties": VALUE}, about="each model's 76-direction value"),
+    "simulated": Key({"type": "array", "items": obj({
+        "label": {"enum": list(sim_report.LABELS)},
+        "found_by": {"type": "array", "items": TEXT},
+        "direction_id": TEXT,
+        "model": TEXT,
+        "direction": Key(VECTOR, about="the unit l (R-norm)"),
+        "predicted": Key(VALUE, about="the model's value along direction"),
+        "onset": Key(nullable(NUMBER), about="the simulated onset, R-norm (null: none up to the search cap)"),
+        "ratio": Key(nullable(NUMBER), about="onset / predicted (null when either is not a positive number)"),
+        "motion": SIMULATE_MOTION,
+    })}, about="one row per direction and model"),
+    "directions": {"type": "array", "items": obj({
+        "id": TEXT, "label": {"enum": list(sim_report.LABELS)}, "found_by": {"type": "array", "items": TEXT},
+        "vector": VECTOR, "onset": nullable(NUMBER), "holds_at": Key(NUMBER, about="the largest magnitude that held"),
+        "trials": INTEGER, "bracket": Key(nullable({"type": "array", "items": nullable(VALUE)}),
+                                          about="certified: the model's [lower, upper]")})},
+    "random": nullable(obj({"count": INTEGER, "seed": INTEGER, "ratio": {"type": "object", "additionalProperties":
+                            nullable(obj({"count": INTEGER, "min": NUMBER, "median": NUMBER, "max": NUMBER}))}})),
+    "resting": Key(SIMULATE_RESTING, about="the settled contact forces per plane or finger"),
+    "sliding": Key(nullable(obj({"finger_force_mean": NUMBER, "finger_force_std": NUMBER, "chatters": BOOLEAN})),
+                   about="a push: the fingers' total normal force over the undisturbed motion"),
+    "settling": {"type": "array", "items": obj({"order": TEXT, "onset": nullable(NUMBER), "ratio": nullable(NUMBER),
+                                                "resting": SIMULATE_RESTING})},
+    "settings": Key({"type": "object"}, about="the contact settings, the protocol and the tolerances used"),
+    "notes": {"type": "array", "items": TEXT},
+    "trials": INTEGER,
+    "seconds": NUMBER,
+}
+
+
 def result_schema() -> dict:
     return {"$schema": DRAFT, "title": f"robustness run --json ({output.FORMAT})", **obj(RESULT_KEYS)}
 
@@ -194,7 +244,11 @@ def check_schema() -> dict:
     return {"$schema": DRAFT, "title": f"robustness check --json ({check.FORMAT})", **obj(CHECK_KEYS)}
 
 
-SCHEMAS = {"scenario": scenario_schema, "result": result_schema, "check": check_schema}
+def simulate_schema() -> dict:
+    return {"$schema": DRAFT, "title": f"robustness simulate --json ({sim_report.FORMAT})", **obj(SIMULATE_KEYS)}
+
+
+SCHEMAS = {"scenario": scenario_schema, "result": result_schema, "check": check_schema, "simulate": simulate_schema}
 
 
 def text(name: str) -> str:

@@ -225,6 +225,7 @@ def _finger(mujoco, spec, c, k, rot, origin, radius, mass, shape, st) -> Finger:
         b.explicitinertial = True
         m = constants.FINGER_MASS * mass
         b.mass = m
+        b.ipos = [0.0, 0.0, 0.0]  # given, so that to_xml writes the inertial element
         b.inertia = [0.4 * m * radius ** 2] * 3
         b.gravcomp = 1.0
         b.add_joint(name=body_name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=n.tolist())
@@ -270,6 +271,10 @@ def _compile(mujoco, spec, scenario):
     try:
         return spec.compile()
     except Exception as exc:  # MuJoCo's compiler raises ValueError with its own message
-        text = " ".join(str(exc).split())
-        key = "object.mesh.file" if "mesh" in (scenario.data.get("object") or {}) else "object"
-        raise InputError(f"MuJoCo cannot compile the model: {text}", scenario.path, key) from None
+        text = re.sub(r"^Error:\s*", "", " ".join(str(exc).split()))
+        text = re.sub(r"\s*Element name .*$", "", text)
+        mesh = (scenario.data.get("object") or {}).get("mesh")
+        if mesh is not None and "mesh" in text:
+            raise InputError(f"MuJoCo cannot load the mesh {mesh.get('file')}: {text}", scenario.path,
+                             "object.mesh.file") from None
+        raise InputError(f"MuJoCo cannot compile the model: {text}", scenario.path, "object") from None

@@ -32,9 +32,14 @@ def find(runner: Runner, wrench: np.ndarray, guess: float | None, scale: float,
     seen = {}
 
     def changes(x: float):
+        if x == 0.0 and runner.undisturbed is not None:  # the same for every direction
+            seen[x] = runner.undisturbed
+            return seen[x].changed
         count[0] += 1
         t = runner.run(wrench, x)
         seen[x] = t.motion
+        if x == 0.0:
+            runner.undisturbed = t.motion
         return t.motion.changed
 
     if changes(0.0):

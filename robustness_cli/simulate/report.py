@@ -190,7 +190,12 @@ def _predictions(models, dirs) -> dict:
     out = {}
     for name, sc in models.items():
         res = api.evaluate(with_overrides(sc, [("settings.directions", vectors)]))
-        out[name] = {d.id: float(v) for d, v in zip(dirs, res.direction_values, strict=True)}
+        values = {}
+        for d, v, exact in zip(dirs, res.direction_values, res.direction_exact, strict=True):
+            if not exact:  # the search stopped at a bound once the direction could not be the minimum
+                v = api.evaluate(with_overrides(sc, [("settings.directions", [d.vector.tolist()])])).minimax
+            values[d.id] = float(v)
+        out[name] = values
     return out
 
 

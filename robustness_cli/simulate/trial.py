@@ -124,6 +124,7 @@ class Runner:
                           d.xipos[self.body].copy())
         self.rest_fingers = [None if b is None else d.xpos[b].copy() for b in self.finger_bodies]
         self.resting = self._resting()
+        self.undisturbed = None  # the motion without a disturbance, once a trial has seen it
 
     def _state(self) -> np.ndarray:
         spec = self.mj.mjtState.mjSTATE_INTEGRATION
