@@ -83,9 +83,13 @@ BRACKET_WIDENINGS = 40
 SEARCH_CAP = 64.0
 ZERO_START = 1e-3
 
-#: The sphere of a finger, relative to the object's size, and its mass relative to the object's.
+#: The sphere of a finger, relative to the object's size. A force finger's body weighs FINGER_MASS
+#: times the object, and more if needed for its contact to sink in by at most FINGER_SINK times the
+#: motion tolerance under the commanded force: MuJoCo scales a contact's stiffness with the mass
+#: behind it (solref is a time constant), so a light finger's contact is soft; see docs/simulate.md.
 FINGER_RADIUS = 0.01
-FINGER_MASS = 0.01
+FINGER_MASS = 0.1
+FINGER_SINK = 0.1
 
 #: The check step (s) at which a trial looks at the object's points, and the plot's samples.
 CHECK_EVERY = 0.005

@@ -223,7 +223,9 @@ def _finger(mujoco, spec, c, k, rot, origin, radius, mass, shape, st) -> Finger:
         body_name, act = f"finger-{k}", f"finger-{k}"
         b = spec.worldbody.add_body(name=body_name, pos=centre.tolist())
         b.explicitinertial = True
-        m = constants.FINGER_MASS * mass
+        force = float(c.normal_force)
+        sink = constants.FINGER_SINK * constants.MOTION_TOL * radius / constants.FINGER_RADIUS
+        m = max(constants.FINGER_MASS * mass, force * st.solref[0] ** 2 / sink)
         b.mass = m
         b.ipos = [0.0, 0.0, 0.0]  # given, so that to_xml writes the inertial element
         b.inertia = [0.4 * m * radius ** 2] * 3
@@ -233,7 +235,6 @@ def _finger(mujoco, spec, c, k, rot, origin, radius, mass, shape, st) -> Finger:
         a = spec.add_actuator(name=act, target=body_name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         a.set_to_motor()
         a.ctrllimited = False
-        force = float(c.normal_force)
     else:
         body_name = act = None
         g = spec.worldbody.add_geom(name=geom, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[radius, 0, 0],

@@ -11,8 +11,10 @@ import sys
 import time
 from pathlib import Path
 
-from .. import api, output
-from . import constants, present, report
+import numpy as np
+
+from .. import api, contact_model, output
+from . import constants, model, onset, present, report, trial
 
 ROOT = Path(__file__).resolve().parents[2]
 GEOMETRY = ROOT / "scenarios" / "geometry"
@@ -31,6 +33,49 @@ CASES = (
     ("tumbling, 20 deg (Fig. 8)", "tumbling", (), (), 0),
     ("tumbling, 24 deg", "tumbling", (("object.pose.angle_deg", 24),), (), 0),
 )
+
+
+#: the creep test: (name, scenario, overrides, wrench, limit) of a pure slide and a pure tip
+CREEP = (("slide: push-stationary, +fx, limit mu M g = 2.94", "push-stationary", (), (1, 0, 0, 0, 0, 0), 2.94),
+         ("tip: corner at friction 1.5, -fx, limit M g = 9.8", "corner", (("friction", 1.5),), (-1, 0, 0, 0, 0, 0),
+          9.8))
+#: the contact settings the creep test compares
+CALIBRATION = (
+    ("these defaults", constants.DEFAULT_CONTACT),
+    ("noslip_iterations 20", constants.ContactSettings(noslip_iterations=20)),
+    ("impratio 1", constants.ContactSettings(impratio=1.0)),
+    ("MuJoCo's defaults (timestep 0.002, solref 0.02 1, solimp 0.9 0.95 0.001, impratio 1)",
+     constants.ContactSettings(timestep=0.002, solref=(0.02, 1.0), solimp=(0.9, 0.95, 0.001, 0.5, 2.0),
+                               impratio=1.0)),
+)
+
+
+def creep_rows(factors=(0.99, 1.01)) -> list:
+    """(settings, case, displacement at each factor (relative to the size), onset / limit) of the
+    creep test, the disturbance held for the default protocol's hold."""
+    rows = []
+    for name, st in CALIBRATION:
+        for case, stem, sets, wrench, limit in CREEP:
+            sc = api.load_scenario(GEOMETRY / f"{stem}.yaml", list(sets))
+            runner = trial.Runner(model.build(sc, st))
+            w = np.linalg.solve(contact_model.build(sc).scaling_factor, np.asarray(wrench, dtype=float))
+            moved = [runner.run(w, f * limit, stop_early=False).motion.displacement for f in factors]
+            o = onset.find(runner, w, limit, limit)
+            rows.append((name, case, moved, None if o.value is None else o.value / limit))
+    return rows
+
+
+def creep_table(rows, factors=(0.99, 1.01)) -> list:
+    head = " | ".join(f"moved at {f:g} (% of size)" for f in factors)
+    lines = ["## Calibration: the creep test", "",
+             "A pure slide and a pure tip, the disturbance ramped in and held as in every trial: how far a point of "
+             f"the object moves (the motion tolerance is {100 * constants.MOTION_TOL:g}% of its size) and the onset "
+             "over the rigid limit.", "",
+             f"| settings | case | {head} | onset / limit |", "|---|---|" + "---|" * len(factors) + "---|"]
+    for name, case, moved, ratio in rows:
+        cells = " | ".join(f"{100 * m:.3g}" for m in moved)
+        lines.append(f"| {name} | {case} | {cells} | {'-' if ratio is None else f'{ratio:.4f}'} |")
+    return lines
 
 
 def run_cases(cases=CASES, certify: bool = True, progress=None) -> list:
@@ -57,7 +102,7 @@ def command(stem, sets, given, count, certify) -> str:
     return " ".join(parts)
 
 
-def table(results) -> str:
+def table(results, creep=None) -> str:
     """The markdown of docs/validation.md."""
     c, p = constants.DEFAULT_CONTACT, constants.DEFAULT_PROTOCOL
     version = results[0][2].mujoco_version if results else "?"
@@ -113,6 +158,8 @@ def table(results) -> str:
             for k, s in enumerate(rep.settling):
                 lines.append(f"| {t if k == 0 else ''} | {s.order} | {output.fmt(s.onset)} | "
                              f"{'-' if s.ratio is None else f'{s.ratio:.4f}'} | {present.resting_text(s.resting)} |")
+    if creep:
+        lines += [""] + creep_table(creep)
     total = sum(rep.seconds for _, _, rep in results)
     lines += ["", f"Total: {sum(rep.trials for _, _, rep in results)} trials, {total:.0f} s.", ""]
     return "\n".join(lines)
@@ -127,7 +174,7 @@ def main(argv=None) -> int:
     target = argv[0] if argv else str(ROOT / "docs" / "validation.md")
     start = time.perf_counter()
     results = run_cases(progress=lambda text: print(text, file=sys.stderr, flush=True))
-    output.write_text(target, table(results))
+    output.write_text(target, table(results, creep_rows()))
     print(f"{len(results)} scenarios, {time.perf_counter() - start:.0f} s -> {target}", file=sys.stderr)
     return 0
 
