@@ -193,6 +193,16 @@ def test_push_one_finger_turns_about_the_finger_under_a_vanishing_disturbance():
     assert o.motion.axis is not None and abs(o.motion.axis[2]) > 0.99 and "on finger" in o.motion.text
 
 
+def test_a_push_through_the_command_line_reports_its_sliding(tmp_path):
+    out = tmp_path / "push.json"
+    res = invoke("simulate", GEOMETRY / "push-one-finger.yaml", "--travel", "0.5", "--json", out)
+    assert res.returncode == 0, res.stderr
+    doc = strict_json(out.read_text())
+    assert doc["sliding"]["chatters"] is False and doc["settings"]["kinetic_friction"].startswith("prescribed")
+    assert all(r["predicted"] == 0 and r["ratio"] is None and r["onset"] > 0 for r in doc["simulated"])
+    assert "(no chatter)" in res.stdout
+
+
 def test_onset_search_brackets_and_bisects():
     """onset.find on a stand-in runner whose motion changes above 3.0: the onset within rtol."""
     class Stub:

@@ -102,12 +102,12 @@ def summary(rep: Report) -> str:
                      f"{output.fmt(mean)} +- {output.fmt(std)} ({word})")
     lines.append("  resting     " + resting_text(rep.resting))
     lines.append("")
-    lines.append(f"  {'direction':<28} {'model':<18} {'predicted':>10} {'onset':>10} {'ratio':>8}")
+    lines.append(f"  {'direction':<31} {'model':<16} {'predicted':>10} {'onset':>10} {'ratio':>8}")
     for d in rep.directions:
         first = True
         for r in (r for r in rep.rows if r.direction is d):
             name = f"{d.id} {d.label}" + (f" ({', '.join(_abbrev(m) for m in d.found_by)})" if d.found_by else "")
-            lines.append(f"  {name if first else '':<28} {r.model:<18} {output.fmt(r.predicted):>10} "
+            lines.append(f"  {name if first else '':<31} {r.model:<16} {output.fmt(r.predicted):>10} "
                          f"{_onset(d.onset):>10} {_ratio(r.ratio):>8}")
             first = False
     lines.append("")

@@ -167,14 +167,14 @@ class Runner:
         normal_force = d.efc_force[con.efc_address[use]]
         pos = con.pos[use]
         omega = d.xmat[self.body].reshape(3, 3) @ d.qvel[3:6]
-        v = self.protocol.speed * self.slide_dir[plane] + d.qvel[0:3] + np.cross(omega, pos - d.xpos[self.body])
+        v = self.protocol.speed * self.slide_dir[plane] + d.qvel[0:3] + cross(omega, pos - d.xpos[self.body])
         n = self.slide_normal[plane]
         v_t = v - np.sum(v * n, axis=1)[:, None] * n
         speed = np.linalg.norm(v_t, axis=1)
         ok = (speed > 0) & (normal_force > 0)
         f = -(self.slide_mu[plane] * normal_force)[ok, None] * v_t[ok] / speed[ok, None]
         out[:3] = f.sum(axis=0)
-        out[3:] = np.cross(pos[ok] - d.xipos[self.body], f).sum(axis=0)
+        out[3:] = cross(pos[ok] - d.xipos[self.body], f).sum(axis=0)
         return out
 
     # ------------------------------------------------------------------ a trial
@@ -286,8 +286,12 @@ class Runner:
         self._restore()
         geoms = {self.m.geom(f.geom).id for f in self.scene.fingers}
         samples = []
-        for _ in range(max(1, int(round(seconds / self.dt)))):
-            self._step(np.zeros(6), 1)
+        friction = np.zeros(6)
+        for i in range(max(1, int(round(seconds / self.dt)))):
+            if i % self.every == 0 and self.sliding_lookup is not None:
+                friction = self._kinetic_friction()
+            self.d.xfrc_applied[self.body] = friction
+            self.mj.mj_step(self.m, self.d)
             total = 0.0
             for i in range(self.d.ncon):
                 c = self.d.contact[i]
@@ -296,6 +300,13 @@ class Runner:
             samples.append(total)
         s = np.asarray(samples)
         return float(s.mean()), float(s.std())
+
+
+def cross(a, b) -> np.ndarray:
+    """a x b for 3-vectors or rows of them (numpy's cross is slow on small arrays)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
 def describe(changed, displacement, slip, separate, axis, translation, scene) -> str:

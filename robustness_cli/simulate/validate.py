@@ -1,5 +1,6 @@
 """``make validate``: predicted against simulated for every paper scenario (their geometry versions
-in scenarios/geometry/), both models, with ``--certify``, into docs/validation.md.
+in scenarios/geometry/), both models, with ``--certify``, and the mesh scenario, into
+docs/validation.md, with the creep test the contact settings were calibrated on.
 
     python -m robustness_cli.simulate.validate [docs/validation.md]
 """
@@ -17,21 +18,23 @@ from .. import api, contact_model, output
 from . import constants, model, onset, present, report, trial
 
 ROOT = Path(__file__).resolve().parents[2]
-GEOMETRY = ROOT / "scenarios" / "geometry"
+SCENARIOS = ROOT / "scenarios"
+GEOMETRY = SCENARIOS / "geometry"
 #: the tipping direction of the corner (the cube tips away from the wall about the far floor edge)
 TIP = (-math.sqrt(6) / 4, 0.0, math.sqrt(6) / 4, 0.0, -0.5, 0.0)
 
-#: (title, file, overrides, given directions, random directions)
+#: (title, file under scenarios/, overrides, given directions, random directions, --certify)
 CASES = (
-    ("push-stationary (7a)", "push-stationary", (), (), 4),
-    ("push-one-finger (7b)", "push-one-finger", (), (), 0),
-    ("push-two-fingers (7c)", "push-two-fingers", (), (), 0),
-    ("corner, friction 0.5", "corner", (("friction", 0.5),), (), 4),
-    ("corner, friction 0.9", "corner", (("friction", 0.9),), (), 4),
-    ("corner, friction 1.5 (Fig. 3)", "corner", (("friction", 1.5),), (TIP,), 0),
-    ("tumbling, 8 deg", "tumbling", (("object.pose.angle_deg", 8),), (), 0),
-    ("tumbling, 20 deg (Fig. 8)", "tumbling", (), (), 0),
-    ("tumbling, 24 deg", "tumbling", (("object.pose.angle_deg", 24),), (), 0),
+    ("push-stationary (7a)", "geometry/push-stationary", (), (), 4, True),
+    ("push-one-finger (7b)", "geometry/push-one-finger", (), (), 0, True),
+    ("push-two-fingers (7c)", "geometry/push-two-fingers", (), (), 0, True),
+    ("corner, friction 0.5", "geometry/corner", (("friction", 0.5),), (), 4, True),
+    ("corner, friction 0.9", "geometry/corner", (("friction", 0.9),), (), 4, True),
+    ("corner, friction 1.5 (Fig. 3)", "geometry/corner", (("friction", 1.5),), (TIP,), 0, True),
+    ("tumbling, 8 deg", "geometry/tumbling", (("object.pose.angle_deg", 8),), (), 0, True),
+    ("tumbling, 20 deg (Fig. 8)", "geometry/tumbling", (), (), 0, True),
+    ("tumbling, 24 deg", "geometry/tumbling", (("object.pose.angle_deg", 24),), (), 0, True),
+    ("chamfered block (mesh)", "meshes/chamfered-block", (), (), 0, False),
 )
 
 
@@ -78,12 +81,11 @@ def creep_table(rows, factors=(0.99, 1.01)) -> list:
     return lines
 
 
-def run_cases(cases=CASES, certify: bool = True, progress=None) -> list:
+def run_cases(cases=CASES, progress=None) -> list:
     """(title, command, report) per case."""
     out = []
-    for title, stem, sets, given, count in cases:
-        path = GEOMETRY / f"{stem}.yaml"
-        sc = api.load_scenario(path, list(sets))
+    for title, stem, sets, given, count, certify in cases:
+        sc = api.load_scenario(SCENARIOS / f"{stem}.yaml", list(sets))
         rep = report.simulate(sc, certify=certify, directions=count, seed=0, given=given)
         out.append((title, command(stem, sets, given, count, certify), rep))
         if progress is not None:
@@ -92,7 +94,7 @@ def run_cases(cases=CASES, certify: bool = True, progress=None) -> list:
 
 
 def command(stem, sets, given, count, certify) -> str:
-    parts = [f"robustness simulate scenarios/geometry/{stem}.yaml"]
+    parts = [f"robustness simulate scenarios/{stem}.yaml"]
     parts += [f"--set {k}={v}" for k, v in sets]
     if certify:
         parts.append("--certify")
