@@ -387,9 +387,11 @@ def show(scenario, out, result_path, sets, view):
 @click.option("--hold", type=float, default=None, help="Seconds a disturbance is held (default 1; a push: --travel).")
 @click.option("--travel", type=float, default=None, help="A push: metres of sliding a disturbance is held for (2).")
 @click.option("--speed", type=float, default=None, help="A push: the sliding speed, m/s (default 1).")
+@click.option("--onset-rtol", type=float, default=None, metavar="FRACTION",
+              help="Bisect the onset until its bracket is within this (default 0.001).")
 @click.option("-q", "--quiet", is_flag=True, help="No terminal summary.")
 def simulate(scenario, sets, certify_on, count, seed, given, json_path, out, mjcf_path, timestep, solref, solimp,
-             noslip_iterations, impratio, cone, hold, travel, speed, quiet):
+             noslip_iterations, impratio, cone, hold, travel, speed, onset_rtol, quiet):
     """Replay SCENARIO's predictions in MuJoCo: the onset of motion along each disturbance asked about."""
     from . import simulate as sim
     from .simulate import options
@@ -399,7 +401,7 @@ def simulate(scenario, sets, certify_on, count, seed, given, json_path, out, mjc
         directions = [options.direction(g) for g in given]
         options.check_request(count)
         contact = options.contact_settings(timestep, solref, solimp, noslip_iterations, impratio, cone)
-        protocol = options.protocol(hold=hold, travel=travel, speed=speed)
+        protocol = options.protocol(hold=hold, travel=travel, speed=speed, onset_rtol=onset_rtol)
         if out is not None:
             from .simulate import onset_plot
 

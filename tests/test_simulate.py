@@ -195,7 +195,8 @@ def test_push_one_finger_turns_about_the_finger_under_a_vanishing_disturbance():
 
 def test_a_push_through_the_command_line_reports_its_sliding(tmp_path):
     out = tmp_path / "push.json"
-    res = invoke("simulate", GEOMETRY / "push-one-finger.yaml", "--travel", "0.5", "--json", out)
+    res = invoke("simulate", GEOMETRY / "push-one-finger.yaml", "--travel", "0.5", "--onset-rtol", "0.05",
+                 "--json", out)
     assert res.returncode == 0, res.stderr
     doc = strict_json(out.read_text())
     assert doc["sliding"]["chatters"] is False and doc["settings"]["kinetic_friction"].startswith("prescribed")
@@ -221,7 +222,8 @@ def test_onset_search_brackets_and_bisects():
 
 def test_random_directions_are_seeded_and_the_plot_is_drawn(tmp_path):
     require_extra("matplotlib", "plot")
-    args = ("simulate", GEOMETRY / "push-stationary.yaml", "--directions", "1", "--seed", "3", "--hold", "0.3")
+    args = ("simulate", GEOMETRY / "push-stationary.yaml", "--directions", "1", "--seed", "3", "--hold", "0.3",
+            "--onset-rtol", "0.02")
     a = invoke(*args, "--json", tmp_path / "a.json", "-o", tmp_path / "onset.png")
     b = invoke(*args, "--json", tmp_path / "b.json", "-q")
     assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
@@ -272,6 +274,7 @@ def test_a_mesh_mujoco_cannot_load_is_named(tmp_path):
     (("--solimp", "0.999,0.99"), "--solimp"),
     (("--timestep", "0"), "--timestep"),
     (("--travel", "-1"), "--travel"),
+    (("--onset-rtol", "1"), "--onset-rtol must be below 1"),
 ])
 def test_bad_options_exit_2_in_one_line(args, needle):
     assert_one_line_error(invoke("simulate", GEOMETRY / "push-stationary.yaml", *args), needle)
