@@ -31,8 +31,10 @@ def resting_json(resting) -> list:
 def settings_json(rep: Report) -> dict:
     return {"simulator": "mujoco", "mujoco_version": rep.mujoco_version, **rep.contact.as_dict(),
             **rep.protocol.as_dict(), "motion_tol": constants.MOTION_TOL, "motion_tol_length": rep.size *
-            constants.MOTION_TOL, "object_size": rep.size, "finger_radius": constants.FINGER_RADIUS * rep.size,
-            "kinetic_friction": "prescribed: mu N against the sliding direction" if _sliding(rep) else None}
+            constants.MOTION_TOL, "object_size": rep.size,
+            "kinetic_friction": "prescribed: mu N against the sliding direction" if _sliding(rep) else None,
+            "fingers": [{"name": n, "mode": mode, "radius": r, "mass": output.number(m)}
+                        for n, mode, r, m in rep.fingers]}
 
 
 def _sliding(rep: Report) -> bool:

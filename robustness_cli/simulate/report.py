@@ -80,6 +80,7 @@ class Report:
     notes: list = field(default_factory=list)
     traces: dict = field(default_factory=dict)  # factor -> trace, along the first critical direction
     mjcf: str = ""  # the model as MJCF (MjSpec.to_xml)
+    fingers: list = field(default_factory=list)  # (name, mode, sphere radius, body mass or None)
 
     def random_stats(self, model_name: str):
         """(count, min, median, max) of the ratios along the random directions, or None."""
@@ -121,6 +122,8 @@ def simulate(scenario, contact: constants.ContactSettings = constants.DEFAULT_CO
                     dirs, rows, runner.resting, scene.size, scale, None, [], seed if directions else None,
                     directions, trials, 0.0, scene.mujoco.__version__)
     report.mjcf = scene.to_xml()
+    report.fingers = [(f.name, f.mode, float(scene.model.geom(f.geom).size[0]),
+                       None if f.body is None else float(scene.model.body(f.body).mass[0])) for f in scene.fingers]
     if scene.sliding:
         report.chatter = runner.finger_force_spread(protocol.hold_time(True))
     first = next((d for d in dirs if d.label == "critical"), dirs[0] if dirs else None)

@@ -79,7 +79,6 @@ class Runner:
         self.friction_of = {self.m.geom(p.geom).id: (None if p.sliding is not None else p.friction)
                             for p in scene.planes}
         self.friction_of.update({self.m.geom(f.geom).id: f.friction for f in scene.fingers})
-        self.finger_force_trace = []
         self.settle(order)
 
     def _sliding_planes(self, scene) -> None:
@@ -117,6 +116,7 @@ class Runner:
                     d.ctrl[act] = self.scene.fingers[k].force * f
             self._step(np.zeros(6), self.chunk)
         m.opt.gravity[:] = self.gravity
+        mj.mj_forward(m, d)  # the settled state's kinematics and contacts, as a restored trial sees them
         self.order = order
         self.rest_state = self._state()
         self.rest_vertices = self._vertices()
