@@ -97,10 +97,15 @@ NEVER_EXCEED = "test_friction_models.py::test_refined_models_never_exceed_the_ea
 DASK = ("test_a_cluster_sweep_writes_the_values_of_jobs_1", "test_a_client_stopped_midway",
         "test_a_killed_command_line_client", "test_cli_sweep_on_the_cluster", "test_the_api_takes_a_scheduler",
         "test_a_cluster_sweep_into_a_symlink")
+SIMULATE_CORNER = "test_simulate.py::test_the_corner_with_certify_along_every_critical_direction"
 HEAVY = {
     "exhaustive, sliding_sectors 6": [f"{MODELS}[settings1]"],  # 45 s, nearly all the uncached enumeration
     "a Dask cluster": [f"test_sweep_dask.py::{t}" for t in DASK],  # 45 s: one LocalCluster, two workers
     "exhaustive, refined model": [f"{MODELS}[settings3]"],  # 30 s
+    "simulate, push-stationary with --certify": ["test_simulate.py::test_push_stationary_with_certify"],  # 24 s
+    "simulate, the corner with --certify at 0.9": [f"{SIMULATE_CORNER}[0.9]"],  # 23 s
+    "simulate, the corner with --certify at 0.5": [f"{SIMULATE_CORNER}[0.5]"],  # 21 s
+    "simulate, the pushes in full": ["test_simulate.py::test_the_pushes_in_full"],  # 18 s
     "refined models, three frictions": [f"{NEVER_EXCEED}[settings0]"],  # 12 s
     "refined corner, depth-first search": ["test_flats.py::test_refined_corner_equals_the_search"],  # 20 s
     "corner, 3 sectors, depth-first search":
