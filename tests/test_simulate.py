@@ -322,4 +322,7 @@ def test_the_pushes_in_full():
 def test_tumbling_settled_three_ways():
     rep = report.simulate(geometry("tumbling"))
     assert [s.order for s in rep.settling] == list(trial.SETTLE_ORDERS)
-    assert all(abs(s.ratio - 1) <= WITHIN for s in rep.settling)
+    assert all(abs(s.ratio - 1) <= WITHIN for s in rep.settling) and not rep.notes
+    rep = report.simulate(geometry("tumbling", [("object.pose.angle_deg", 8)]))
+    assert any("edge already uses 100% of its friction" in n for n in rep.notes)
+    assert any("with the way the object settles" in n for n in rep.notes), rep.notes

@@ -99,5 +99,10 @@ CHECK_EVERY = 0.005
 #: of speed / (mu g), more than a hundred times longer.
 FRICTION_EVERY = 2.5e-3
 
+#: The report notes a contact at rest using at least AT_LIMIT of its friction, and an onset that
+#: moves by more than SETTLING_SPREAD (relative) with the way the object settles.
+AT_LIMIT = 0.99
+SETTLING_SPREAD = 0.01
+
 #: A push's finger force is said to chatter when its standard deviation over the mean exceeds this.
 CHATTER = 0.05

@@ -139,6 +139,7 @@ def simulate(scenario, contact: constants.ContactSettings = constants.DEFAULT_CO
             report.traces[factor] = runner.run(w, factor * first.onset.value, record=True, stop_early=False).trace
     if not dirs:
         report.notes.append("no finite critical direction to simulate: give --directions N or --direction")
+    report.notes += _sharing_notes(report, first)
     report.seconds = time.perf_counter() - start
     return report
 
@@ -216,6 +217,23 @@ def _settling(scene, protocol, first, predicted, u, scale, runner) -> tuple:
         trials += o.trials
         out.append(Settling(order, o.value, _ratio(o.value, predicted), other.resting))
     return out, trials
+
+
+def _sharing_notes(rep, first) -> list:
+    """Where the force sharing MuJoCo settled into is not the measure's best case."""
+    notes = []
+    for r in rep.resting:
+        if r.utilisation is not None and r.utilisation >= constants.AT_LIMIT:
+            notes.append(f"at rest, {r.partner} already uses {100 * r.utilisation:.0f}% of its friction: the force "
+                         "sharing MuJoCo settled into is one of many that rigid statics allows, and the measure "
+                         "takes the best")
+    values = [s.onset for s in rep.settling if s.onset is not None]
+    if len(values) > 1 and max(values) > 0:
+        spread = (max(values) - min(values)) / max(values)
+        if spread > constants.SETTLING_SPREAD:
+            notes.append(f"the onset along {first.id} moves by {100 * spread:.1f}% with the way the object settles "
+                         f"({min(values):.4g} to {max(values):.4g}): the force sharing decides it")
+    return notes
 
 
 def _ratio(onset_value, predicted):
