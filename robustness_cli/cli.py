@@ -13,6 +13,7 @@ import click.utils
 
 from . import api, files, output
 from .errors import InputError, OutputError
+from .explain import explain
 from .lp import SolverError
 from .scenario import METHODS, SEARCHES, parse_override
 
@@ -149,6 +150,7 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
     if exhaustive:
         search = "exhaustive"
     result = api.evaluate(sc, method, search)
+    why = explain(result)  # None unless there is no equilibrium or the value is 0
     check = sensitivity.unbounded_check(sc, result)
     sens = sensitivity.basis_sensitivity(sc, angles, method, search, known=result) if angles else None
     refined = refine.refine(result, refine_budget) if refine_on else None
@@ -164,11 +166,14 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
             doc["certified"] = output.certified_json(bracket)
         if sens is not None:
             doc["basis_sensitivity"] = sensitivity.to_json(sens)
+        if why is not None:
+            doc["explanation"] = output.explanation_json(why, sc)
         output.write_text(json_path, output.dumps(doc))
     if csv_path is not None:
         output.write_text(csv_path, output.to_csv(result))
     if not quiet:
-        print_out(output.summary(result, sc) + (output.unbounded_summary(check) if check else "")
+        print_out(output.summary(result, sc) + (output.explanation_summary(why) if why else "")
+                  + (output.unbounded_summary(check) if check else "")
                   + (refine.summary(refined) if refined else "")
                   + (output.certified_summary(bracket) if bracket else "")
                   + (sensitivity.summary(sens) if sens else ""), err=to_stdout)

@@ -293,3 +293,141 @@ def unbounded_summary(check) -> str:
     if check.warning:
         text += f"  warning: {check.warning}\n"
     return text
+
+
+# --------------------------------------------------------------------------------------------
+# explanations of a failure (explain/): no equilibrium, or a value of 0
+
+COMPONENT_WORDS = {"f": "a force along {s}{a}", "m": "a moment about {s}{a}"}
+CONSTRAINT_WORDS = {"eq. 29": "friction against its virtual sliding", "eq. 30": "no friction without virtual sliding"}
+
+
+def _components_text(names) -> str:
+    words = [COMPONENT_WORDS[n[1]].format(s=n[0], a=n[2]) for n in names]
+    return " and ".join(words) if len(words) < 3 else ", ".join(words[:-1]) + " and " + words[-1]
+
+
+def _vec_text(v, digits=3) -> str:
+    return "(" + ", ".join("0" if abs(x) <= tolerances.SHOWN_ZERO * max(1.0, float(np.max(np.abs(v))))
+                           else f"{x:.{digits}g}" for x in v) + ")"
+
+
+def motion_text(m) -> str:
+    """What the object would do: 'move along +x', 'turn about -z (axis (...) through push)'."""
+    along = " ".join(m.along) if m.along else _vec_text(m.direction)
+    if m.kind == "translation":
+        return f"move along {along}" + ("" if len(m.along) == 1 else f" {_vec_text(m.direction)}")
+    text = f"turn about {along}" + (" while moving along it" if m.kind == "screw" else "")
+    where = f" through {', '.join(m.through)}" if m.through else ""
+    return text + f" (axis {_vec_text(m.direction)}{where})"
+
+
+def _force(v) -> str:
+    return "inf" if v == float("inf") else f"{v:.4g} N"
+
+
+def limit_text(limit) -> str:
+    """One contact's limit whose change alone would balance, in words."""
+    if limit.constraint == "friction":
+        return f"{limit.contact}: friction of at least {limit.needed:.3g} would balance (it is {limit.value:g})"
+    if limit.constraint == "sign":
+        return (f"{limit.contact}: lifting its sign constraint ({limit.equation}, "
+                f"{CONSTRAINT_WORDS[limit.equation]}) would balance")
+    lo, hi = limit.needed
+    if lo == hi:
+        span = f"only a commanded normal force of {_force(lo)}"
+    elif hi == float("inf"):
+        span = f"a commanded normal force of at least {_force(lo)}"
+    else:
+        span = f"a commanded normal force between {_force(lo)} and {_force(hi)}"
+    return f"{limit.contact}: {span} would balance (it is {_force(limit.value)})"
+
+
+def _sign_limits_text(limits) -> list:
+    """Sign limits of several contacts of one face in one sentence."""
+    out, faces = [], {}
+    for lim in limits:
+        faces.setdefault((lim.contact.split("/")[0], lim.equation), []).append(lim)
+    for (_, eq), group in faces.items():
+        if len(group) == 1:
+            out.append(limit_text(group[0]))
+        else:
+            out.append(f"{', '.join(g.contact for g in group)}: lifting the sign constraint ({eq}, "
+                       f"{CONSTRAINT_WORDS[eq]}) at any one of them would balance")
+    return out
+
+
+def explanation_sentences(e, residual: bool = True) -> list:
+    """The explanation (explain.Explanation) as sentences, the most telling first; ``residual``
+    keeps the sentence with the least residual wrench's numbers."""
+    if e.kind == "zero":
+        who = "for every pattern (even every friction cone whole resists nothing there)" if e.every_pattern \
+            else f"with {e.pattern_words}"
+        first = (f"0 along direction {e.direction} ({direction_words(e.vector)}) {who}: the least disturbance "
+                 f"along it makes the object {motion_text(e.motion)}, a motion no contact resists")
+        return [first] + ([] if e.verified else ["(the LP's duals did not show the motion; the direction is given)"])
+    also = "also " if e.sliding else ""
+    out = [f"cannot balance {_components_text(e.components)}: the object would {also}{motion_text(e.motion)}"]
+    if e.sliding:
+        out.append(f"the assumed actual sliding of {', '.join(e.sliding)} is inconsistent with these contacts")
+    else:
+        out.append("the contacts cannot hold it as it is")
+    if e.every_pattern:
+        out.append("whatever the pattern: even with every friction cone whole (the earlier measure's forces) "
+                   "the contacts cannot balance it")
+    else:
+        out.append(f"the closest pattern, of {e.patterns_considered} tried of {e.patterns_total} maximal: "
+                   f"{e.pattern_words}")
+    if residual:
+        out.append(f"the least residual wrench the contacts leave: {_vec_text(e.residual)} (N, N m), "
+                   f"{fmt(e.residual_norm)} in the R-norm of eq. (23)"
+                   + ("; its direction is a Farkas certificate: no admissible contact forces leave less along it"
+                      if e.verified else ""))
+    out += [limit_text(lim) for lim in e.limits if lim.constraint == "friction"]
+    out += _sign_limits_text([lim for lim in e.limits if lim.constraint == "sign"])
+    out += [limit_text(lim) for lim in e.limits if lim.constraint == "normal_force"]
+    return out
+
+
+def explanation_line(e) -> str:
+    """The explanation in one line, without the residual's numbers (a sweep's column, check's table)."""
+    return "; ".join(explanation_sentences(e, residual=False))
+
+
+def explanation_summary(e) -> str:
+    """The explanation for the terminal, after the run's summary: one sentence per line."""
+    lines = explanation_sentences(e)
+    return "".join(f"  {'explained' if k == 0 else '':<12}{s}\n" for k, s in enumerate(lines))
+
+
+def explanation_json(e, scenario=None) -> dict:
+    """The explanation as strict JSON (schemas.EXPLANATION)."""
+    m = e.motion
+    com = scenario.object.center_of_mass if scenario is not None else np.zeros(3)
+    return {
+        "kind": e.kind,
+        "words": explanation_sentences(e),
+        "components": list(e.components),
+        "residual": _vec(e.residual),
+        "residual_norm": number(e.residual_norm),
+        "certificate": _vec(e.certificate),
+        "margin": number(e.margin),
+        "verified": e.verified,
+        "motion": {"kind": m.kind, "along": list(m.along), "direction": _vec(m.direction),
+                   "point": None if m.point is None else _vec(m.point + com), "through": list(m.through),
+                   "words": motion_text(m)},
+        "every_pattern": e.every_pattern,
+        "pattern": pattern_json(e.model, e.pattern) if e.pattern is not None else None,
+        "pattern_words": e.pattern_words,
+        "patterns_considered": e.patterns_considered,
+        "patterns_total": e.patterns_total,
+        "sliding": list(e.sliding),
+        "limits": [{"contact": lim.contact, "constraint": lim.constraint, "equation": lim.equation,
+                    "value": number(lim.value),
+                    "needed": [number(x) for x in lim.needed] if isinstance(lim.needed, tuple) else number(lim.needed),
+                    "words": limit_text(lim)} for lim in e.limits],
+        "direction": e.direction,
+        "vector": _vec(e.vector),
+        "lp_solves": e.lp_solves,
+        "seconds": round(e.seconds, 6),
+    }

@@ -139,6 +139,39 @@ UNBOUNDED_CHECK = obj({
     "warning": Key(nullable(TEXT)),
 }, "why a value is unbounded: the directions, and the value where no contact may penetrate")
 
+EXPLANATION = obj({
+    "kind": Key({"enum": ["no-equilibrium", "zero"]}, about="what is explained: no equilibrium, or a value of 0"),
+    "words": Key({"type": "array", "items": TEXT}, about="the explanation in sentences, the most telling first"),
+    "components": Key({"type": "array", "items": {"enum": [s + c for s in "+-" for c in
+                                                           ("fx", "fy", "fz", "mx", "my", "mz")]}},
+                      about="the components that carry the residual wrench (no equilibrium) or the direction (0)"),
+    "residual": Key(nullable(VECTOR), about="the least residual wrench the contacts leave (N, N m), R-norm least"),
+    "residual_norm": Key(nullable(NUMBER), about="its R-norm (eq. 23)"),
+    "certificate": Key(VECTOR, about="the Farkas direction (a twist, unit R^-1 norm) or the motion of the value 0"),
+    "margin": Key(nullable(NUMBER), about="every admissible net wrench has at least this along the certificate"),
+    "verified": Key(BOOLEAN, about="the certificate checked on the generators of the contact forces"),
+    "motion": Key(obj({
+        "kind": {"enum": ["translation", "rotation", "screw"]},
+        "along": {"type": "array", "items": TEXT}, "direction": VECTOR, "point": nullable(VECTOR),
+        "through": {"type": "array", "items": TEXT}, "words": TEXT,
+    }), about="what the object would do: direction of the translation or the axis, a point of the axis "
+              "(object frame), the contacts on it"),
+    "every_pattern": Key(BOOLEAN, about="the earlier measure's force set (every cone whole) already fails"),
+    "pattern": Key(nullable(PATTERN), about="the pattern that comes closest (null: every cone whole)"),
+    "pattern_words": Key(TEXT),
+    "patterns_considered": Key(INTEGER, about="patterns whose least residual was computed"),
+    "patterns_total": Key(INTEGER, about="the maximal patterns of the evaluation"),
+    "sliding": Key({"type": "array", "items": TEXT}, about="the contacts (faces) in actual sliding"),
+    "limits": Key({"type": "array", "items": obj({
+        "contact": TEXT, "constraint": {"enum": ["friction", "sign", "normal_force"]}, "equation": TEXT,
+        "value": nullable(NUMBER), "needed": {"anyOf": [nullable(VALUE), {"type": "array", "items": VALUE}]},
+        "words": TEXT})}, about="single contacts (or faces) whose own limit, changed alone, would balance"),
+    "direction": Key(nullable(INTEGER), about="0: the critical direction"),
+    "vector": Key(nullable(VECTOR), about="0: its l"),
+    "lp_solves": Key(INTEGER),
+    "seconds": Key(NUMBER),
+}, "why there is no equilibrium or the value is 0 (only then)")
+
 CONTACT = obj({
     "name": TEXT, "position": VECTOR, "normal": VECTOR, "t1": VECTOR, "t2": VECTOR, "cone_edges": INTEGER,
     "actual_sliding": BOOLEAN, "force_mode": BOOLEAN,
@@ -166,6 +199,7 @@ RESULT_KEYS = {
     "basis_sensitivity": Key(BASIS_SENSITIVITY, False),
     "certified": Key(CERTIFIED, False),
     "unbounded_check": Key(UNBOUNDED_CHECK, False),
+    "explanation": Key(EXPLANATION, False, "why there is no equilibrium, or why the value is 0"),
     "settings": Key(RESULT_SETTINGS, False, "every value that affects the result, defaults filled in"),
     "scenario": Key(obj({"name": TEXT, "path": nullable(TEXT), "sha256": TEXT, "overrides": {"type": "object"}}),
                     False),

@@ -190,3 +190,15 @@ SHOWN_ZERO = 1e-9
 #: A cell of the bracket whose longest edge (a chord of the unit sphere) is below this is not split
 #: further: it is a point for the search, and when it holds the least bound the bracket stops.
 CELL_RESOLUTION = 1e-9
+
+#: Explanations of a failure (explain/). The least-residual problem weighs the rows that fix a
+#: force finger's commanded force by EQUALITY_WEIGHT (relative to the largest wrench entry) in
+#: NNLS before solving them exactly; a residual whose R-norm is below RESIDUAL_ZERO (in the
+#: scene's units) is none; a wrench component is named when its share of the R-norm is above
+#: NAMED_SHARE; an axis passes through a contact closer than THROUGH_CONTACT (relative to the
+#: scene's length); the friction a face would need is found to FRICTION_RESOLUTION (relative).
+EQUALITY_WEIGHT = 1e4
+RESIDUAL_ZERO = 1e-7
+NAMED_SHARE = 0.2
+THROUGH_CONTACT = 1e-6
+FRICTION_RESOLUTION = 1e-4
