@@ -212,6 +212,7 @@ CHECK_CASE_KEYS = {
     "overrides": {"type": "object"}, "expected": TEXT, "got": TEXT, "result": {"enum": ["pass", "fail", "skip"]},
     "status": nullable({"enum": [*STATUSES, "error"]}), "robustness": nullable(NUMBER), "minimax": nullable(VALUE),
     "seconds": NUMBER,
+    "explanation": Key(nullable(EXPLANATION), False, "a failed case with no equilibrium or a value of 0: why"),
 }
 
 #: check --json, format robustness-cli/check-1

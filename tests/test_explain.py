@@ -199,6 +199,34 @@ def test_a_positive_value_has_no_explanation():
 # --------------------------------------------------------------------------------------------
 # in sweeps, checks and --certify
 
+def test_a_sweep_has_an_explanation_column(tmp_path):
+    out, lines = tmp_path / "can.csv", tmp_path / "can.jsonl"
+    res = invoke("sweep", CAN, "--set", "fingers.press.friction=0.8,2.2", "-o", out, "--jsonl", lines, "-q")
+    assert res.returncode == 0, res.stderr
+    from robustness_cli.batch import table
+
+    header, rows = table.read_table(out)
+    assert "explanation" in header
+    assert rows[0]["status"] == "no-equilibrium"
+    assert rows[0]["explanation"].startswith("cannot balance a force along -y")
+    assert "press: friction of at least 2.08 would balance" in rows[0]["explanation"]
+    assert rows[1]["status"] == "ok" and rows[1]["explanation"] == ""
+    docs = [strict_json(line) for line in lines.read_text().splitlines()]
+    assert docs[0]["explanation"] == rows[0]["explanation"] and docs[1]["explanation"] == ""
+
+
+def test_a_failed_check_says_why(tmp_path):
+    f = tmp_path / "can.yaml"
+    f.write_text(CAN.read_text().replace("file: can24.obj", f"file: {MESHES / 'can24.obj'}")
+                 .replace("status: no-equilibrium", "status: ok"))
+    report = tmp_path / "check.json"
+    res = invoke("check", f, paper_path("push-one-finger"), "--json", report)
+    assert res.returncode == 1
+    assert "why can-pushed expect method=paper: cannot balance a force along -y and a moment about -z" in res.stdout
+    cases = strict_json(report.read_text())["cases"]
+    assert cases[0]["explanation"]["kind"] == "no-equilibrium" and cases[1]["explanation"] is None  # a pass
+
+
 def test_the_sentences_are_those_of_the_summary_and_the_json():
     res = robustness_cli.evaluate(loaded(CAN))
     e = explain_mod.explain(res)

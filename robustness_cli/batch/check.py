@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 from .. import api, output
 from .. import scenario as scenario_mod
+from ..explain import explain
 from ..lp import SolverError
 
 FORMAT = "robustness-cli/check-1"
@@ -38,6 +39,7 @@ class CaseResult:
     seconds: float = 0.0
     conditions: dict = field(default_factory=dict)
     elapsed: float = 0.0  # wall time of the whole case: its overrides, the evaluation or the solver failure
+    explanation: object = None  # a failed case with no equilibrium or a value of 0: why (explain.Explanation)
 
 
 def expected_text(e) -> str:
@@ -93,9 +95,10 @@ def check_scenario(sc) -> list[CaseResult]:
                                   elapsed=time.perf_counter() - start))
             continue
         passed = judge(e, res.status, res.minimax)
+        why = None if passed else explain(res)
         out.append(CaseResult(sc.name, sc.path, label, method, dict(e.overrides), expected_text(e),
                               got_text(res.status, res.minimax), passed, res.minimax, res.status, res.seconds,
-                              elapsed=time.perf_counter() - start))
+                              elapsed=time.perf_counter() - start, explanation=why))
     return out
 
 
@@ -132,6 +135,8 @@ def table(results) -> str:
     n_fail = sum(r.passed is False for r in results)
     n_skip = sum(r.passed is None for r in results)
     lines.append("")
+    lines += [f"why {r.scenario} {r.case}: {output.explanation_line(r.explanation)}"
+              for r in results if r.explanation is not None]
     lines.append(f"{n_pass} passed, {n_fail} failed" + (f", {n_skip} skipped" if n_skip else ""))
     return "\n".join(lines) + "\n"
 
@@ -152,7 +157,9 @@ def to_json(results) -> str:
                    "overrides": r.overrides, "expected": r.expected, "got": r.got,
                    "result": "skip" if r.passed is None else ("pass" if r.passed else "fail"),
                    "status": r.status, "robustness": _num(r.robustness) if r.status == "ok" else None,
-                   "minimax": _num(r.robustness), "seconds": round(r.seconds, 6)} for r in results],
+                   "minimax": _num(r.robustness), "seconds": round(r.seconds, 6),
+                   "explanation": None if r.explanation is None else output.explanation_json(r.explanation)}
+                  for r in results],
     }
     return json.dumps(doc, indent=2, allow_nan=False, default=str) + "\n"
 
@@ -198,6 +205,8 @@ def to_junit(results) -> str:
             if r.path is not None:
                 case.set("file", _xml_text(r.path))
             detail = f"expected: {r.expected}\ngot: {r.got}\nmethod: {r.method}"
+            if r.explanation is not None:
+                detail += f"\nwhy: {output.explanation_line(r.explanation)}"
             if r.overrides:
                 detail += "\noverrides: " + ", ".join(f"{k}={v}" for k, v in r.overrides.items())
             if r.passed is None:

@@ -22,6 +22,7 @@ from typing import NamedTuple
 from .. import api, output
 from .. import scenario as scenario_mod
 from ..errors import InputError
+from ..explain import explain
 from ..lp import SolverError
 from ..scenario import MAX_POINTS, METHODS, SEARCHES, Axis, frange
 from ..scenario.document import read_value
@@ -31,6 +32,7 @@ RESULT_COLUMNS = ("method", "robustness", "status", "critical_direction", "criti
                   "lp_solves", "seconds", "note")
 META_COLUMNS = ("scenario", "sweep_id", "rows_total")
 CERTIFY_COLUMNS = ("lower", "upper", "certified")  # with --certify: the bracket and its status
+EXPLANATION_COLUMN = "explanation"  # why there is no equilibrium or the value is 0 (explain/), else empty
 INVALID_POINT = "invalid point: "  # the note of a row whose point the scenario's validation refuses
 
 
@@ -135,7 +137,8 @@ class Plan:
     @property
     def header(self) -> list:
         extra = CERTIFY_COLUMNS if self.certify is not None else ()
-        return ["row", "point", *[a.path for a in self.axes], *RESULT_COLUMNS, *extra, *META_COLUMNS]
+        return ["row", "point", *[a.path for a in self.axes], *RESULT_COLUMNS, EXPLANATION_COLUMN, *extra,
+                *META_COLUMNS]
 
     @functools.cached_property
     def sweep_id(self) -> str:
@@ -255,6 +258,8 @@ def compute(plan: Plan, task: Task) -> dict:
             "pattern": res.pattern_words if res.critical_direction is not None else None,
             "lp_solves": int(res.counts.get("lp_solves", 0)), "seconds": round(res.seconds, 6),
             "note": "" if res.status != "no-equilibrium" else f"eq. (33) gives {output.fmt(res.minimax)}"})
+        why = explain(res)
+        rec[EXPLANATION_COLUMN] = output.explanation_line(why) if why is not None else ""
         if plan.certify is not None:
             from ..minimum.certify import certify
 
