@@ -231,7 +231,8 @@ def summary(result: Result, scenario=None) -> str:
 
 def certified_json(c) -> dict:
     """The bracket of the minimum over every direction (certify.Certified) as strict JSON: lower
-    is null when no bound exists; infinite bounds are the strings "inf" and "-inf"."""
+    is null when no bound exists, and upper too with no equilibrium; infinite bounds are the
+    strings "inf" and "-inf"."""
     return {
         "lower": number(c.lower),
         "upper": number(c.upper),
@@ -252,7 +253,9 @@ def certified_json(c) -> dict:
 
 def certified_summary(c) -> str:
     """Two lines (three with a note) for the terminal, after the run's summary."""
-    if c.lower is None:
+    if c.upper is None:
+        bracket = "none: there is no equilibrium"
+    elif c.lower is None:
         bracket = f"z* <= {fmt(c.upper)}, no proven lower bound"
     else:
         bracket = f"{fmt(c.lower)} <= z* <= {fmt(c.upper)}"
@@ -262,9 +265,9 @@ def certified_summary(c) -> str:
         shown = ", ".join(f"{x:.3g}" if abs(x) > tolerances.SHOWN_ZERO else "0" for x in c.direction)
         where = f"the minimum over every direction; attained along l = ({shown})"
         lines.append(f"              {where}")
-    lines.append(f"              {c.cells} cells, the facets of {c.patterns} pattern{'s' if c.patterns != 1 else ''}, "
-                 f"{c.lp_solves} LP solves, "
-                 f"{c.seconds:.2f} s")
+    if c.upper is not None:
+        lines.append(f"              {c.cells} cells, the facets of {c.patterns} "
+                     f"pattern{'s' if c.patterns != 1 else ''}, {c.lp_solves} LP solves, {c.seconds:.2f} s")
     if c.note:
         lines.append(f"              {c.note}")
     return "\n".join(lines) + "\n"

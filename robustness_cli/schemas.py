@@ -115,7 +115,7 @@ BASIS_SENSITIVITY = obj({
 
 CERTIFIED = obj({
     "lower": Key(nullable(VALUE), about="proven: no direction has a lower value (null when no bound exists)"),
-    "upper": Key(VALUE, about="attained along direction"),
+    "upper": Key(nullable(VALUE), about="attained along direction (null with no equilibrium: nothing to bracket)"),
     "gap": Key(nullable(VALUE), about="(upper - lower) / upper"),
     "target_gap": Key(NUMBER, about="--gap"),
     "status": Key({"enum": list(certify.STATUSES)}),

@@ -227,6 +227,14 @@ def test_a_failed_check_says_why(tmp_path):
     assert cases[0]["explanation"]["kind"] == "no-equilibrium" and cases[1]["explanation"] is None  # a pass
 
 
+def test_certify_with_no_equilibrium_has_nothing_to_bracket():
+    doc = run_json(CAN, (), "--certify")["certified"]
+    assert doc["lower"] is None and doc["upper"] is None and doc["status"] == "not-certifiable"
+    assert "nothing to bracket" in doc["note"]
+    text = invoke("run", CAN, "--certify").stdout
+    assert "certified   none: there is no equilibrium  (not-certifiable" in text and "z* <=" not in text
+
+
 def test_the_sentences_are_those_of_the_summary_and_the_json():
     res = robustness_cli.evaluate(loaded(CAN))
     e = explain_mod.explain(res)

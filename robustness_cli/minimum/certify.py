@@ -63,6 +63,7 @@ PROBES = 3  # exact evaluations per probing round, at the weakest cells' least-d
 MAX_PROBE_INTERVAL = 32  # rounds between probing rounds once probes stop finding new patterns
 POLISH_STEPS = 40
 STATUSES = ("closed", "budget", "not-certifiable")
+NO_EQUILIBRIUM = "no pattern holds the object even without a disturbance: there is nothing to bracket"
 
 
 @dataclass(frozen=True)
@@ -70,7 +71,7 @@ class Certified:
     """The bracket lower <= z* <= upper of the minimum over every direction."""
 
     lower: float | None  # proven lower bound; None when no bound exists (see status)
-    upper: float  # attained: z(direction) = upper
+    upper: float | None  # attained: z(direction) = upper; None with no equilibrium (nothing to bracket)
     gap: float | None  # (upper - lower) / upper; 0 when they are equal
     direction: np.ndarray | None  # unit l of the sphere of eq. (35) where upper is attained
     disturbance: np.ndarray | None  # upper * R^(-1/2) l, None when not finite
@@ -238,10 +239,10 @@ class Bracket:
     # -- the branch and bound -----------------------------------------------------------------
     def run(self) -> Certified:
         res = self.result
+        if res.status == "no-equilibrium" or res.minimax == -INF:  # nothing to bracket: no bound either side
+            return Certified(None, None, None, None, None, None, 0, 0, time.perf_counter() - self.t0,
+                             "not-certifiable", NO_EQUILIBRIUM, self.gap, self.budget, 0)
         self.start()
-        if res.status == "no-equilibrium" or res.minimax == -INF:
-            return self._finish(None, "not-certifiable",
-                                "no pattern holds the object even without a disturbance: no lower bound exists")
         if res.critical_direction is not None and res.minimax <= tolerances.value_slack(0.0, res.value_unit):
             self.upper = 0.0
             return self._finish(0.0, "closed", "the value is 0 and an equilibrium exists: no direction is lower")
