@@ -23,6 +23,18 @@ def fail_input(exc: InputError):
     sys.exit(2)
 
 
+def fail_usage(exc: click.ClickException, where: str = "robustness"):
+    """An error of the option parser in one line, as every other error, with its exit status (2
+    for a usage error): where (the command, ``where`` unless the error knows it), what, and where
+    the help is. Bare ``robustness`` still shows the help."""
+    ctx = getattr(exc, "ctx", None)
+    where = ctx.command_path if ctx is not None else where
+    message = " ".join(exc.format_message().split()).rstrip(".")
+    message = message[:1].lower() + message[1:]
+    click.echo(f"error: {where}: {message} (see '{where} --help')", err=True)
+    sys.exit(exc.exit_code)
+
+
 def print_out(text: str, err: bool = False) -> None:
     """Text for the user: to standard error with ``err``, else to standard output through files.py
     (a full or closed standard output is an OutputError, exit status 1)."""
@@ -66,9 +78,13 @@ def certify_options(on: bool, gap, budget):
     return gap, budget
 
 
+COMMAND_KEY = "robustness_cli.command"  # ctx.meta: the sub-command being parsed
+
+
 class _Group(click.Group):
-    """Reports bad input in one line with exit status 2, solver failures and outputs that could
-    not be written with status 1. A broken pipe on standard output (``| head``) ends quietly, 0."""
+    """Reports bad input and usage errors in one line with exit status 2, solver failures and
+    outputs that could not be written with status 1. A broken pipe on standard output (``| head``)
+    ends quietly, 0."""
 
     def main(self, *args, **kwargs):
         try:
@@ -82,9 +98,27 @@ class _Group(click.Group):
                 click.echo(f"error: {OutputError(stream, exc.strerror or str(exc))}", err=True)
             sys.exit(1)
 
+    def resolve_command(self, ctx, args):
+        name, cmd, rest = super().resolve_command(ctx, args)
+        ctx.meta[COMMAND_KEY] = name  # for a usage error of its options, which click gives no context
+        return name, cmd, rest
+
+    def make_context(self, *args, **kwargs):
+        try:
+            return super().make_context(*args, **kwargs)
+        except click.exceptions.NoArgsIsHelpError:
+            raise
+        except click.ClickException as exc:
+            fail_usage(exc)
+
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
+        except click.exceptions.NoArgsIsHelpError:
+            raise
+        except click.ClickException as exc:  # a sub-command's options, an unknown command
+            name = ctx.meta.get(COMMAND_KEY)
+            fail_usage(exc, f"{ctx.command_path} {name}" if name else ctx.command_path)
         except InputError as exc:
             fail_input(exc)
         except (SolverError, OutputError) as exc:
@@ -107,7 +141,7 @@ set_option = click.option("--set", "sets", multiple=True, metavar="PATH=VALUE",
 
 
 @main.command()
-@click.argument("scenario", type=click.Path())  # a folder is refused by scenario.load, in one line
+@click.argument("scenario", type=click.Path(readable=False))  # scenario.load refuses a folder or unreadable file
 @click.option("--method", type=click.Choice(METHODS), default=None,
               help="paper (default): with the static-friction constraints; no-static-friction: the "
                    "earlier measure of the paper's reference [10].")
@@ -184,7 +218,7 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
 
 
 @main.command()
-@click.argument("scenario", type=click.Path())
+@click.argument("scenario", type=click.Path(readable=False))
 @click.option("--set", "sets", multiple=True, metavar="PATH=START:STOP:STEP|V1,V2,...",
               help="A swept parameter by its dotted path (repeatable for a grid; the first varies slowest). "
                    "Adds to the scenario's sweep: block, replacing a parameter of the same path.")
@@ -310,7 +344,7 @@ def plot(csv_paths, out, x, title, labels):
 
 
 @main.command()
-@click.argument("scenarios", nargs=-1, required=True, type=click.Path())
+@click.argument("scenarios", nargs=-1, required=True, type=click.Path(readable=False))
 @click.option("--json", "json_path", metavar="PATH", help="Write the table as JSON ('-' for standard output).")
 @click.option("--junit", "junit_path", metavar="PATH",
               help="Write a JUnit XML report for CI systems ('-' for standard output).")
@@ -342,7 +376,7 @@ def schema(name, out):
 
 
 @main.command()
-@click.argument("scenario", type=click.Path())
+@click.argument("scenario", type=click.Path(readable=False))
 @click.option("-o", "--output", "out", required=True, metavar="PNG", help="The image to write (.png, .svg, .pdf).")
 @click.option("--result", "result_path", metavar="RESULT.json",
               help="A result of 'robustness run --json': also draw its critical disturbance.")
