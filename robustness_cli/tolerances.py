@@ -196,9 +196,12 @@ CELL_RESOLUTION = 1e-9
 #: NNLS before solving them exactly; a residual whose R-norm is below RESIDUAL_ZERO (in the
 #: scene's units) is none; a wrench component is named when its share of the R-norm is above
 #: NAMED_SHARE; an axis passes through a contact closer than THROUGH_CONTACT (relative to the
-#: scene's length); the friction a face would need is found to FRICTION_RESOLUTION (relative).
+#: scene's length); the friction a face would need is found to FRICTION_RESOLUTION (relative); a
+#: value of 0 is explained by the motion that a disturbance of SMALL_DISTURBANCE (relative to
+#: Q_known, in the R-norm) starts.
 EQUALITY_WEIGHT = 1e4
 RESIDUAL_ZERO = 1e-7
 NAMED_SHARE = 0.2
 THROUGH_CONTACT = 1e-6
 FRICTION_RESOLUTION = 1e-4
+SMALL_DISTURBANCE = 1e-3

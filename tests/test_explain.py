@@ -190,6 +190,15 @@ def test_push_one_finger_explains_its_zero():
     assert abs(t @ model.q_known) <= 1e-9
 
 
+def test_a_frictionless_corner_lets_the_cube_move_off_the_wall():
+    """Several motions leave a 0 unresisted here (the duals give a turn); the least-energy one is
+    the plain one: the cube moves off the wall, along -x."""
+    e = run_json(paper_path("corner"), ("friction=0",))["explanation"]
+    assert e["kind"] == "zero" and e["verified"] and e["components"] == ["-fx"]
+    assert e["motion"]["kind"] == "translation" and e["motion"]["along"] == ["-x"]
+    assert np.array(e["motion"]["direction"]) == pytest.approx([-1, 0, 0], abs=1e-9)
+
+
 def test_a_positive_value_has_no_explanation():
     doc = run_json(paper_path("push-two-fingers"))
     assert doc["status"] == "ok" and doc["robustness"] > 0 and "explanation" not in doc

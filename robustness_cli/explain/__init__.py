@@ -13,10 +13,13 @@ that the earlier measure's balancing forces violate least). Then, per contact (o
 of one face), whether its own limit is what binds: the friction it would need, its sign
 constraint (eq. 29 or 30) lifted, or the commanded normal force that would balance.
 
-A value of 0. Along the critical direction, LP (34)'s row duals at zeta = 0 are a twist that the
-disturbance drives and that no admissible contact force resists (each does non-negative power
-along it): the motion the disturbance starts. Taken on the earlier measure's set when it too
-gives 0 there (then for every pattern), else on the critical pattern's.
+A value of 0. Along the critical direction d, LP (34)'s row duals at zeta = 0 are a twist that
+the disturbance drives (t . d = 1) and that no admissible contact force resists (each does
+non-negative power along it): a motion the disturbance starts. Of those motions the one of least
+energy is taken when it certifies the 0 as well: t = R r for the least residual r that the contacts
+leave under a small disturbance along d (forces.ForceSet.unresisted); else the duals' own. Taken
+on the earlier measure's set when it too gives 0 there (then for every pattern), else on the
+critical pattern's.
 """
 
 from __future__ import annotations
@@ -253,12 +256,15 @@ class _Explainer:
         res, model = self.result, self.model
         i = int(res.critical_direction)
         d = model.disturbance_directions[i]
-        relaxed = ForceSet(model)
-        value, twist = relaxed.resisted(d, self.solves)
+        fs = ForceSet(model)
+        value, twist = fs.resisted(d, self.solves)
         every = res.method != "paper" or (twist is not None and value <= tolerances.value_slack(0.0))
         pattern = None if every or res.critical_pattern is None else tuple(res.critical_pattern)
         if not every:
-            value, twist = ForceSet(model, pattern).resisted(d, self.solves)
+            fs = ForceSet(model, pattern)
+            value, twist = fs.resisted(d, self.solves)
+        least = fs.unresisted(d)  # the least-energy motion, when it certifies the 0 as well as the duals do
+        twist = least if least is not None else twist
         verified = twist is not None
         if twist is None:  # no usable duals: the disturbance's own direction
             twist = d

@@ -203,17 +203,37 @@ class ForceSet:
             return float(sol.objective), None
         return float(sol.objective), y
 
-    def least_residual(self):
-        """(r, k): the admissible forces k that leave the least wrench r = Q_known + G k in the
-        R-norm of eq. (23), by NNLS with the force fingers' rows weighted, then solved exactly on
-        the generators NNLS uses."""
+    def least_residual(self, disturbance=None):
+        """(r, k): the admissible forces k that leave the least wrench r = Q_known (+ a
+        ``disturbance``) + G k in the R-norm of eq. (23), by NNLS with the force fingers' rows
+        weighted, then solved exactly on the generators NNLS uses."""
+        known = self.model.q_known if disturbance is None else self.model.q_known + disturbance
         u = self.model.scaling_factor
-        m, b = u @ self.wrench, -(u @ self.model.q_known)
+        m, b = u @ self.wrench, -(u @ known)
         rho = tolerances.EQUALITY_WEIGHT * max(1.0, float(np.abs(m).max(initial=0.0)))
         a = np.vstack([m, rho * self.weight_rows])
         k, _ = nnls(a, np.concatenate([b, rho * np.ones(len(self.fingers))]), maxiter=50 * max(1, a.shape[1]))
         k = self._exact_on_support(k, m, b)
-        return self.net(k), k
+        return known + self.wrench @ k, k
+
+    def unresisted(self, d):
+        """Where LP (34) along d is 0: the motion that a small disturbance along d starts and no
+        contact resists, as the twist t = R r (t . d = 1) of the least residual r that the contacts
+        leave with the disturbance eps d added (eps = SMALL_DISTURBANCE, relative to Q_known): the
+        part of d that the cone of admissible wrenches cannot take, the least-energy such motion.
+        None unless it certifies the value (every free generator g . t >= 0, and t's bound on
+        LP 34, -margin(t), within the value tolerance of 0)."""
+        model = self.model
+        size = np.sqrt(max(0.0, d @ model.scaling @ d))
+        known = np.sqrt(max(0.0, model.q_known @ model.scaling @ model.q_known))
+        if not size > 0:
+            return None
+        r, _ = self.least_residual(tolerances.SMALL_DISTURBANCE * max(known, 1.0) / size * d)
+        t = model.scaling @ r
+        if not t @ d > 0:
+            return None
+        t = t / (t @ d)
+        return t if -self.margin(t) <= tolerances.value_slack(0.0) else None
 
     def _exact_on_support(self, k, m, b):
         """min |m k - b| with the weights' rows exact on the support of k, when that keeps k >= 0."""
