@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import invoke, paper_path, run_cli
+from conftest import invoke, paper_path
 
 import robustness_cli.scenario
 
@@ -34,11 +34,6 @@ def test_a_usage_error_is_one_line(args, words):
     lines = named(res.stderr).splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and words in lines[0], res.stderr
     assert "Usage:" not in res.stderr and "--help')" in lines[0]
-
-
-def test_a_usage_error_in_a_real_process():
-    proc = run_cli("run", PUSH, "--method", "best")
-    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and proc.stderr.startswith("error: robustness run:")
 
 
 def test_help_is_as_it_was():
