@@ -37,7 +37,6 @@ from .motion import Motion, motion_of, wrench_components
 INF = float("inf")
 CANDIDATES = 32  # patterns whose least residual is computed when the earlier measure's set balances
 TESTED = 12  # contacts or faces whose own limit is tested, fingers first
-BISECTIONS = 30  # friction scalings tried for a face of several contacts
 
 __all__ = ["Explanation", "Limit", "Motion", "explain", "explains"]
 
@@ -211,36 +210,16 @@ class _Explainer:
 
     def _friction_needed(self, fs: ForceSet, members) -> float | None:
         """The least friction coefficient of one contact (one LP) or of every contact of a face
-        scaled together (bisection on the scale), or None when none would do."""
-        members = [i for i in members if not self.model.sliding[i]]
-        if not members:
-            return None
-        mu = np.asarray(self.model.friction, dtype=float)
+        scaled together (one LP re-solved), or None when none would do."""
+        model = self.model
+        members = [int(i) for i in members if not model.sliding[i]]
         if len(members) == 1:
             return fs.friction_needed(members[0], self.solves)
-        if any(not np.any(np.linalg.norm(polygon(self.model, i, fs.pattern[i]), axis=1) > 0) for i in members):
+        if not members or not float(np.max(model.friction[members])) > 0:
+            return None
+        if any(not np.any(np.linalg.norm(polygon(model, i, fs.pattern[i]), axis=1) > 0) for i in members):
             return None  # a contact of the face transmits no friction in this pattern
-        base = float(mu[members].max())
-        if not base > 0:
-            return None
-
-        def holds(scale):
-            f = mu.copy()
-            f[members] = mu[members] / base * scale
-            return ForceSet(self.model, fs.pattern, friction=f).balances(self.solves)
-
-        lo, hi = base, tolerances.FRICTION_MAX
-        if not holds(hi):
-            return None
-        for _ in range(BISECTIONS):
-            mid = np.sqrt(lo * hi)
-            if holds(mid):
-                hi = mid
-            else:
-                lo = mid
-            if hi <= lo * (1.0 + tolerances.FRICTION_RESOLUTION):
-                break
-        return float(hi)
+        return fs.face_friction_needed(members, self.solves)
 
     def _sliding(self) -> tuple:
         return tuple(label for label, members, _ in self.groups if self.model.sliding[members].all())

@@ -74,19 +74,19 @@ class ForceSet:
 
     ``wrench`` (6, N): W_i g of every generator g; ``force`` (N, 3): g; ``owner`` (N,): its
     contact; ``fingers``: the contacts in force mode, whose weights sum to 1 (``weight_rows``,
-    (F, N)). ``friction`` replaces the model's coefficients; ``skip`` leaves one contact out and
+    (F, N)). ``friction`` replaces the model's coefficients; ``skip`` leaves its contacts out and
     ``free_normal`` leaves its contacts' normal forces free (not the commanded ones).
     """
 
-    def __init__(self, model: ContactModel, pattern=None, free_normal=(), friction=None, skip=None):
+    def __init__(self, model: ContactModel, pattern=None, free_normal=(), friction=None, skip=()):
         self.model = model
         self.pattern = (FREE,) * model.size if pattern is None else tuple(pattern)
         self.friction = model.friction if friction is None else np.asarray(friction, dtype=float)
         mu = self.friction if self.friction is not None else np.zeros(model.size)
         force, owner = [], []
-        self.fingers = [int(i) for i in np.flatnonzero(model.force_mode) if i not in free_normal and i != skip]
+        self.fingers = [int(i) for i in np.flatnonzero(model.force_mode) if i not in free_normal and i not in skip]
         for i in range(model.size):
-            if i == skip:
+            if i in skip:
                 continue
             n = model.normal[i]
             if model.sliding[i]:
@@ -100,7 +100,8 @@ class ForceSet:
         self.force = np.vstack(force) if force else np.zeros((0, 3))
         self.owner = np.array(owner, dtype=int)
         self.wrench = np.vstack([self.force.T, np.cross(model.lever[self.owner], self.force).T])
-        self.weight_rows = np.array([self.owner == i for i in self.fingers], dtype=float).reshape(-1, len(owner))
+        rows = [self.owner == i for i in self.fingers]
+        self.weight_rows = np.array(rows, dtype=float).reshape(len(self.fingers), len(owner))
 
     @property
     def size(self) -> int:
@@ -153,7 +154,7 @@ class ForceSet:
         poly = poly[np.linalg.norm(poly, axis=1) > 0]
         if model.sliding[i] or not len(poly):
             return None
-        part = ForceSet(model, self.pattern, friction=self.friction, skip=i)
+        part = ForceSet(model, self.pattern, friction=self.friction, skip=(i,))
         vectors = np.vstack([model.normal[i][None, :], poly])
         extra = np.vstack([vectors.T, np.cross(model.lever[i], vectors).T, np.zeros((len(part.fingers), len(vectors)))])
         force = bool(model.force_mode[i])
@@ -166,6 +167,55 @@ class ForceSet:
         if sol.status != OPTIMAL:
             return None
         return float(sol.objective) / a_fixed
+
+    def face_friction_needed(self, members, counter) -> float | None:
+        """The least friction coefficient of a face (its contacts' coefficients scaled together,
+        the largest one reported) with which 0 is in S, or None when none up to FRICTION_MAX would
+        do. One LP re-solved: the members get a normal column a_i and friction columns at unit
+        friction with the row sum_k m_ik - mu_i a_i <= 0, whose coefficient of a_i the search
+        changes (doubling from the present friction, then bisection to FRICTION_RESOLUTION)."""
+        model = self.model
+        part = ForceSet(model, self.pattern, friction=self.friction, skip=tuple(members))
+        mu = np.asarray(self.friction, dtype=float)
+        base = float(mu[members].max())
+        blocks, a_cols, lo, hi = [], [], [], []
+        for i in members:
+            poly = polygon(model, i, self.pattern[i])
+            vectors = np.vstack([model.normal[i][None, :], poly[np.linalg.norm(poly, axis=1) > 0]])
+            a_cols.append(part.size + sum(len(b) for b in blocks))
+            blocks.append(vectors)
+            fixed = float(model.commanded_force[i]) if model.force_mode[i] else None
+            lo += [fixed or 0.0] + [0.0] * (len(vectors) - 1)
+            hi += [fixed if fixed is not None else INF] + [INF] * (len(vectors) - 1)
+        vectors = np.vstack(blocks)
+        owner = np.repeat(members, [len(b) for b in blocks])
+        n_rows = 6 + len(part.fingers)
+        a = np.zeros((n_rows + len(members), part.size + len(vectors)))
+        a[:6, :part.size], a[6:n_rows, :part.size] = part.wrench, part.weight_rows
+        a[:3, part.size:] = vectors.T
+        a[3:6, part.size:] = np.cross(model.lever[owner], vectors).T
+        for r, (i, col) in enumerate(zip(members, a_cols, strict=True)):
+            a[n_rows + r, col + 1: col + len(blocks[r])] = 1.0
+            a[n_rows + r, col] = -float(mu[i])
+        b = np.concatenate([-model.q_known, np.ones(len(part.fingers))])
+        lp = LinearProgram(np.zeros(a.shape[1]), a, np.r_[b, np.full(len(members), -INF)],
+                           np.r_[b, np.zeros(len(members))], np.r_[np.zeros(part.size), lo],
+                           np.r_[np.full(part.size, INF), hi], primal=True)
+
+        def holds(f):
+            for r, (i, col) in enumerate(zip(members, a_cols, strict=True)):
+                lp.set_column(col, [n_rows + r], [-float(mu[i]) / base * f])
+            return counter.solve(lp, "the friction LP of a face").status == OPTIMAL
+
+        low, high = base, 2.0 * base
+        while not holds(high):
+            if high >= tolerances.FRICTION_MAX:
+                return None
+            low, high = high, min(2.0 * high, tolerances.FRICTION_MAX)
+        while high > low * (1.0 + tolerances.FRICTION_RESOLUTION):
+            mid = float(np.sqrt(low * high))
+            low, high = (low, mid) if holds(mid) else (mid, high)
+        return high
 
     def normal_force_range(self, i: int, counter):
         """(least, greatest) commanded normal force of force finger i with which 0 is in S (the
