@@ -216,7 +216,7 @@ def summary(result: Result, scenario=None) -> str:
     lines.append(f"  robustness  {value}")
     lines.append(f"  status      {result.status}")
     lines.append(f"  method      {result.method} ({result.search} search)")
-    if result.critical_direction is not None:
+    if result.critical_direction is not None and result.status == "ok":  # no equilibrium: no critical direction
         vec = result.critical_vector
         lines.append(f"  critical    direction {result.critical_direction} of {len(result.model.directions)}: "
                      f"{direction_words(vec)}  l = ({', '.join(f'{x:.3g}' for x in vec)})")
