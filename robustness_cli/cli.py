@@ -131,10 +131,13 @@ set_option = click.option("--set", "sets", multiple=True, metavar="PATH=VALUE",
               help="With --certify: stop when (upper - lower) / upper is at most this (default 0.01).")
 @click.option("--certify-budget", type=int, default=None, metavar="CELLS",
               help="With --certify: the most spherical cells it may examine (default 20,000,000).")
+@click.option("--no-model-check", "no_model_check", is_flag=True,
+              help="Skip the model check (the same scenario with settings.non_penetration: true beside the "
+                   "paper's value).")
 def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, angles, refine_on,
-        refine_budget, certify_on, gap, certify_budget):
+        refine_budget, certify_on, gap, certify_budget, no_model_check):
     """Evaluate one SCENARIO file."""
-    from . import sensitivity
+    from . import model_check, sensitivity
     from .minimum import certify, refine
 
     files.check_outputs([("--json", json_path), ("--csv", csv_path)])
@@ -149,15 +152,15 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
     if exhaustive:
         search = "exhaustive"
     result = api.evaluate(sc, method, search)
-    check = sensitivity.unbounded_check(sc, result)
     sens = sensitivity.basis_sensitivity(sc, angles, method, search, known=result) if angles else None
     refined = refine.refine(result, refine_budget) if refine_on else None
     bracket = certify.certify(result, *bracket_options) if bracket_options else None
+    check = None if no_model_check else model_check.check(result, bracket_options, bracket)
     to_stdout = files.is_stdout(json_path) or files.is_stdout(csv_path)
     if json_path is not None:
         doc = output.to_json(result, sc)
         if check is not None:
-            doc["unbounded_check"] = output.unbounded_json(check)
+            doc["model_check"] = output.model_check_json(check)
         if refined is not None:
             doc["refined"] = refine.to_json(refined)
         if bracket is not None:
@@ -168,13 +171,14 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
     if csv_path is not None:
         output.write_text(csv_path, output.to_csv(result))
     if not quiet:
-        print_out(output.summary(result, sc) + (output.unbounded_summary(check) if check else "")
-                  + (refine.summary(refined) if refined else "")
+        print_out(output.summary(result, sc) + (refine.summary(refined) if refined else "")
                   + (output.certified_summary(bracket) if bracket else "")
+                  + (output.model_check_summary(check, len(result.model.directions)) if check else "")
                   + (sensitivity.summary(sens) if sens else ""), err=to_stdout)
     else:
-        for warning in ([sens.warning] if sens is not None and sens.warning else []) + \
-                ([check.warning] if check is not None and check.warning else []):
+        warnings = [sens.warning] if sens is not None else []
+        warnings += [output.model_check_warning(check)] if check is not None else []
+        for warning in filter(None, warnings):
             click.echo(f"warning: {warning}", err=True)
 
 

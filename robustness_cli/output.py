@@ -270,26 +270,106 @@ def certified_summary(c) -> str:
     return "\n".join(lines) + "\n"
 
 
-def unbounded_json(check) -> dict:
-    """sensitivity.UnboundedCheck as strict JSON."""
+# --------------------------------------------------------------------------------------------
+# the model check (model_check.ModelCheck): the same scenario with settings.non_penetration: true
+
+def model_check_warning(check) -> str | None:
+    """Why the paper's value is the model's rather than the manipulation's, when the two differ."""
+    if not check.applies or not (check.differs or check.certified_differs):
+        return None
+    pen = check.penetration
+    through = ("only through virtual motions that push a contact into its support"
+               + (f" (its best pattern there pushes {', '.join(pen.contacts)})" if pen is not None and pen.contacts
+                  else "")
+               + ", which eq. (28) allows because it constrains only the contacts in virtual sliding")
+    where = f"along direction {pen.direction} " if pen is not None else ""
+    if check.differs and check.paper_status == "unbounded":
+        return (f"unbounded under the paper's model, but {fmt(check.value)} ({check.status}) with "
+                f"settings.non_penetration: true: {where}the paper's model resists any disturbance {through}; "
+                "the unbounded value is the model's, not the manipulation's")
+    if check.differs:
+        share = f", {100 * check.relative_difference:.1f}% lower" if check.relative_difference is not None else ""
+        other = fmt(check.value) + ("" if check.status == "ok" else f" ({check.status})")
+        return (f"the paper's model gives {fmt(check.paper_value)}, but {other} with settings.non_penetration: true"
+                f"{share}: {where}the paper's model resists more {through}; {fmt(check.paper_value)} is the "
+                "model's value, not the manipulation's")
+    c, p = check.certified, check.paper_certified
+    return (f"the minimum over every direction is between {fmt(c.lower)} and {fmt(c.upper)} with "
+            f"settings.non_penetration: true, below the paper's {fmt(p.lower)} to {fmt(p.upper)}: the paper's "
+            "model resists more only through virtual motions that push a contact into its support")
+
+
+def model_check_json(check) -> dict:
+    """model_check.ModelCheck as strict JSON."""
     other = None
-    if check.non_penetration_status is not None:
-        v = check.non_penetration_value
-        other = {"status": check.non_penetration_status, "minimax": number(v),
-                 "robustness": number(v) if check.non_penetration_status == "ok" else None}
-    return {"unbounded_directions": list(check.directions), "directions_count": check.total,
-            "non_penetration": other, "warning": check.warning}
+    if check.applies:
+        crit = None
+        if check.critical_direction is not None:
+            crit = {"direction": int(check.critical_direction), "vector": _vec(check.critical_vector),
+                    "disturbance": _vec(check.disturbance), "pattern_words": check.pattern_words}
+        other = {"status": check.status, "minimax": number(check.value),
+                 "robustness": number(check.value) if check.status == "ok" else None, "critical": crit}
+    pen = check.penetration
+    certified = None
+    if check.certified is not None:
+        p = check.paper_certified
+        certified = {"paper": None if p is None else {"lower": number(p.lower), "upper": number(p.upper)},
+                     "non_penetration": certified_json(check.certified), "differs": check.certified_differs}
+    return {
+        "applies": check.applies, "reason": check.reason, "differs": check.differs,
+        "relative_difference": number(check.relative_difference), "non_penetration": other,
+        "unbounded_directions": list(check.unbounded_directions), "directions_count": check.directions_count,
+        "penetration": None if pen is None else {
+            "direction": pen.direction, "paper_value": number(pen.paper_value), "exact": pen.exact,
+            "pattern_words": pen.pattern_words, "contacts": list(pen.contacts)},
+        "certified": certified, "warning": model_check_warning(check),
+        "directions_searched": check.directions_searched, "lp_solves": check.lp_solves,
+        "seconds": round(check.seconds, 6),
+    }
 
 
-def unbounded_summary(check) -> str:
-    """Why the value may be unbounded, for the terminal."""
-    n, total = len(check.directions), check.total
-    text = f"  unbounded   in {n} of {total} directions"
-    if check.non_penetration_status is None:
-        text += " (settings.non_penetration is already true)\n"
+def model_check_summary(check, directions: int) -> str:
+    """The model check for the terminal: nothing when the two models agree (and the result is
+    bounded), else the non-penetration value, where and why it is lower."""
+    pad = " " * 14
+    lines = []
+    unbounded = check.paper_status == "unbounded"
+    if unbounded:
+        where = f"unbounded in {len(check.unbounded_directions)} of {check.directions_count} directions"
+        if not check.applies:
+            return f"  model check {where} ({check.reason})\n" if "non_penetration" in (check.reason or "") else ""
+        if check.status == "unbounded":
+            lines.append(f"  model check {where}, with settings.non_penetration: true too")
+        else:
+            lines.append(f"  model check {where}; with settings.non_penetration: true, {fmt(check.value)} "
+                         f"({check.status})")
+    elif not check.applies or not (check.differs or check.certified_differs):
+        return ""
     else:
-        text += (f"; with settings.non_penetration: true, {fmt(check.non_penetration_value)} "
-                 f"({check.non_penetration_status})\n")
-    if check.warning:
-        text += f"  warning: {check.warning}\n"
-    return text
+        share = (f", {100 * check.relative_difference:.1f}% below the paper's {fmt(check.paper_value)}"
+                 if check.relative_difference is not None else f", the paper's {fmt(check.paper_value)}")
+        lines.append(f"  model check with settings.non_penetration: true, {fmt(check.value)} ({check.status}){share}")
+    if check.critical_direction is not None:
+        vec = check.critical_vector
+        lines.append(f"{pad}critical direction {check.critical_direction} of {directions}: {direction_words(vec)}  "
+                     f"l = ({', '.join(f'{x:.3g}' for x in vec)})")
+        lines.append(f"{pad}pattern {check.pattern_words}")
+    pen = check.penetration
+    if pen is not None:
+        value = fmt(pen.paper_value) if pen.exact else f"at least {fmt(pen.paper_value)}"
+        value = "any disturbance" if pen.paper_value == float("inf") else value
+        pushes = (f", whose least-penetrating virtual motion pushes {', '.join(pen.contacts)} into their support"
+                  if pen.contacts else "")
+        lines.append(f"{pad}the paper's model resists {value} there, with {pen.pattern_words}{pushes}")
+    if check.certified is not None:
+        c, p = check.certified, check.paper_certified
+        text = f"{pad}certified {fmt(c.lower)} <= z* <= {fmt(c.upper)} with non-penetration ({c.status})"
+        if p is not None:
+            text += f", {fmt(p.lower)} <= z* <= {fmt(p.upper)} with the paper's model"
+        lines.append(text)
+    lines.append(f"{pad}{check.directions_searched} of {check.directions_count} directions searched again, "
+                 f"{check.lp_solves} LP solves, {check.seconds:.2f} s")
+    warning = model_check_warning(check)
+    if warning:
+        lines.append(f"  warning: {warning}")
+    return "\n".join(lines) + "\n"

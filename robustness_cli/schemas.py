@@ -130,14 +130,34 @@ CERTIFIED = obj({
     "seconds": Key(NUMBER),
 }, "--certify: the minimum over every direction, between a proven lower and an attained upper bound")
 
-UNBOUNDED_CHECK = obj({
-    "unbounded_directions": Key({"type": "array", "items": INTEGER}, about="indices of the directions with value inf"),
+MODEL_CHECK = obj({
+    "applies": Key(BOOLEAN, about="false for the earlier measure and when settings.non_penetration is already true"),
+    "reason": Key(nullable(TEXT), about="why the check does not apply (null when it does)"),
+    "differs": Key(BOOLEAN, about="the two values of eq. (33) differ by more than tolerances.MODEL_DIFFERENCE"),
+    "relative_difference": Key(nullable(VALUE), about="(paper - non-penetration) / paper; null when undefined"),
+    "non_penetration": Key(nullable(obj({
+        "status": {"enum": list(STATUSES)}, "minimax": VALUE, "robustness": nullable(NUMBER),
+        "critical": nullable(obj({"direction": INTEGER, "vector": VECTOR, "disturbance": nullable(VECTOR),
+                                  "pattern_words": nullable(TEXT)}))})),
+        about="the same scenario with settings.non_penetration: true (null when the check does not apply)"),
+    "unbounded_directions": Key({"type": "array", "items": INTEGER},
+                                about="indices of the directions where the paper's value is inf"),
     "directions_count": Key(INTEGER),
-    "non_penetration": Key(nullable(obj({"status": {"enum": list(STATUSES)}, "minimax": VALUE,
-                                         "robustness": nullable(NUMBER)})),
-                           about="the value with settings.non_penetration true (null when it already is)"),
+    "penetration": Key(nullable(obj({
+        "direction": INTEGER, "paper_value": VALUE, "exact": BOOLEAN, "pattern_words": TEXT,
+        "contacts": {"type": "array", "items": TEXT}})),
+        about="when they differ: along the non-penetration critical direction, the paper's best pattern and the "
+              "contacts its least-penetrating virtual motion pushes into their support"),
+    "certified": Key(nullable(obj({
+        "paper": nullable(obj({"lower": nullable(VALUE), "upper": VALUE})),
+        "non_penetration": CERTIFIED,
+        "differs": Key(nullable(BOOLEAN), about="the brackets are disjoint"),
+    })), about="with --certify: both brackets of the minimum over every direction"),
     "warning": Key(nullable(TEXT)),
-}, "why a value is unbounded: the directions, and the value where no contact may penetrate")
+    "directions_searched": Key(INTEGER, about="directions whose non-penetration value needed a search"),
+    "lp_solves": Key(INTEGER),
+    "seconds": Key(NUMBER),
+}, "the paper's value beside the same scenario's with settings.non_penetration: true")
 
 CONTACT = obj({
     "name": TEXT, "position": VECTOR, "normal": VECTOR, "t1": VECTOR, "t2": VECTOR, "cone_edges": INTEGER,
@@ -165,7 +185,7 @@ RESULT_KEYS = {
     "refined": Key(REFINED, False),
     "basis_sensitivity": Key(BASIS_SENSITIVITY, False),
     "certified": Key(CERTIFIED, False),
-    "unbounded_check": Key(UNBOUNDED_CHECK, False),
+    "model_check": Key(MODEL_CHECK, False),
     "settings": Key(RESULT_SETTINGS, False, "every value that affects the result, defaults filled in"),
     "scenario": Key(obj({"name": TEXT, "path": nullable(TEXT), "sha256": TEXT, "overrides": {"type": "object"}}),
                     False),

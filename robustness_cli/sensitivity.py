@@ -1,20 +1,16 @@
-"""Values that are an artefact of the model rather than a property of the manipulation.
+"""Values that are an artefact of the model rather than a property of the manipulation: the
+tangent basis (the other artefact, virtual motions into a support, is model_check.py's).
 
 Basis sensitivity: the paper's static-friction constraint works per tangent component, so its
 value can depend on how t1 is chosen. :func:`basis_sensitivity` evaluates a scenario once per
 angle, with ``settings.tangent_rotation_deg`` set to that angle (absolute: it replaces the
 scenario's own value, it is not added to it), and compares the values.
-
-Unbounded values: :func:`unbounded_check` tells whether an unbounded value of the paper's model
-stays unbounded when contacts that do not virtually slide may not penetrate their support.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-import numpy as np
 
 from . import api, limits, output
 from .errors import InputError
@@ -142,35 +138,3 @@ def summary(sens: Sensitivity) -> str:
     if sens.warning:
         lines.append(f"  warning: {sens.warning}")
     return "\n".join(lines) + "\n"
-
-
-@dataclass(frozen=True)
-class UnboundedCheck:
-    """Why the paper's model may give an unbounded value: in eq. (28) a contact that does not
-    virtually slide is left unconstrained, so a virtual motion may push it into its support, and
-    patterns then carry friction in a loop (the internal force the static-friction constraint
-    was meant to exclude). The same scenario with ``non_penetration: true`` tells."""
-
-    directions: tuple  # indices of the directions where the value is unbounded
-    total: int  # directions in the set
-    non_penetration_status: str | None  # the same scenario with non_penetration: true (None: not run)
-    non_penetration_value: float | None  # its value of eq. (33)
-    warning: str | None
-
-
-def unbounded_check(scenario, result) -> UnboundedCheck | None:
-    """For a result of the paper's method that is unbounded: which directions, and whether the same
-    scenario with ``settings.non_penetration: true`` is finite (one more evaluation, only then)."""
-    if result.method != "paper" or result.status != "unbounded":
-        return None
-    values = np.asarray(result.direction_values, dtype=float)
-    directions = tuple(int(i) for i in np.flatnonzero(values == float("inf")))
-    if scenario.settings.non_penetration:
-        return UnboundedCheck(directions, len(values), None, None, None)
-    other = api.evaluate(with_overrides(scenario, [("settings.non_penetration", True)]), result.method, result.search)
-    warning = None
-    if other.status == "ok":
-        warning = (f"unbounded under the paper's model, but {output.fmt(other.minimax)} with settings.non_penetration: "
-                   "true: the unbounded value comes from virtual motions that push contacts into their support "
-                   "(eq. 28 leaves contacts that do not virtually slide unconstrained), not from the manipulation")
-    return UnboundedCheck(directions, len(values), other.status, float(other.minimax), warning)

@@ -90,6 +90,14 @@ TANGENT_PARALLEL = ZERO_LENGTH * 1e3
 #: Basis sensitivity: values closer than this count as equal (the tool's values near 0).
 ABSOLUTE_SPREAD = 1e-6
 
+#: The model check (model_check.py): the paper's value and the non-penetration value differ when
+#: they are further apart than MODEL_DIFFERENCE relative to the larger (plus VALUE_ATOL). Where the
+#: two models agree on the paper's scenarios they agree to 1e-10; where they differ, by 4% or more.
+#: In the least-penetrating virtual motion of a pattern, a contact moves into its support when its
+#: penetration exceeds PENETRATION (the sliding velocities of eq. 28 are at least 1).
+MODEL_DIFFERENCE = 1e-3
+PENETRATION = 1e-7
+
 #: Text and pictures: a direction's component within NAMED_COMPONENT of zero is not named (+fx);
 #: a disturbance moment below DRAWN_MOMENT times the force is not drawn.
 NAMED_COMPONENT = 1e-12

@@ -12,7 +12,6 @@ from conftest import (
     evaluate,
     floor_face,
     invoke,
-    load_paper,
     paper_path,
     paper_result,
     require_extra,
@@ -183,23 +182,6 @@ def test_json_and_summary():
     assert len(c["direction"]) == 6 and len(c["disturbance"]) == 6 and c["cells"] >= 384
     assert c["pattern_words"].startswith("virtual sliding") and c["gap"] <= 0.01
     assert "certified" in res.stderr and "<= z* <=" in res.stderr
-
-
-def test_unbounded_values_say_whether_non_penetration_changes_them():
-    sc = load_paper("corner")
-    data = dict(sc.data)
-    data["contacts"] = list(data["contacts"]) + [{"name": "extra", "position": [0, 0.5, -1],
-                                                   "world_normal": [0, 0, 1]}]
-    extra = robustness_cli.scenario_from_dict(data)
-    res = robustness_cli.evaluate(extra)
-    assert res.status == "unbounded"
-    from robustness_cli import sensitivity
-
-    check = sensitivity.unbounded_check(extra, res)
-    assert len(check.directions) == check.total == 76
-    assert check.non_penetration_status == "ok" and np.isfinite(check.non_penetration_value)
-    assert "non_penetration" in check.warning
-    assert sensitivity.unbounded_check(extra, paper_result("push-two-fingers")) is None
 
 
 def test_sweep_certify_columns_and_the_plot_band(tmp_path):

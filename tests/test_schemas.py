@@ -145,10 +145,10 @@ def test_the_result_schema_takes_the_optional_keys_and_refuses_others():
     doc = strict_json(invoke("run", paper_path("push-two-fingers"), "--certify", "--json", "-", "-q").stdout)
     certified = doc.pop("certified")
     assert certified["status"] == "closed" and schema_errors({**doc, "certified": certified}, "result") == []
-    check = {"unbounded_directions": [3, 7], "directions_count": 76, "warning": None,
-             "non_penetration": {"status": "ok", "minimax": 9.8, "robustness": 9.8}}
-    assert schema_errors({**doc, "unbounded_check": check}, "result") == []
-    assert schema_errors({**doc, "unbounded_check": {**check, "anything": 1}}, "result") != []
+    check = doc.pop("model_check")
+    assert check["applies"] and schema_errors({**doc, "model_check": check}, "result") == []
+    assert schema_errors({**doc, "model_check": {**check, "anything": 1}}, "result") != []
+    assert schema_errors({**doc, "unbounded_check": check}, "result") != []  # replaced by model_check
     assert schema_errors({**doc, "certified": {**certified, "status": "open"}}, "result") != []
     assert schema_errors({**doc, "certified": {**certified, "cell": 1}}, "result") != []
     assert schema_errors({**doc, "certified": {k: v for k, v in certified.items() if k != "lower"}}, "result") != []

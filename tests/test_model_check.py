@@ -1,0 +1,204 @@
+"""The model check: every run of the paper's model beside the same scenario with
+settings.non_penetration: true (model_check.py), in the summary, the JSON and from Python."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from conftest import (
+    box_on_floor,
+    floor_face,
+    invoke,
+    load_paper,
+    paper_path,
+    paper_result,
+    random_box,
+    scenario,
+    strict_json,
+)
+
+import robustness_cli
+from robustness_cli import kinematics, model_check, output, tolerances
+from robustness_cli.scenario import with_overrides
+
+#: the tipping direction of the corner: the cube tips away from the wall about the far floor edge
+TIPPING = [-math.sqrt(6) / 4, 0.0, math.sqrt(6) / 4, 0.0, -0.5, 0.0]
+
+
+def at_most(a, b):
+    """a <= b within the value tolerance (infinities exactly)."""
+    return a <= b if not math.isfinite(b) else a <= b + tolerances.value_slack(b)
+
+
+def non_penetration(sc):
+    return robustness_cli.evaluate(with_overrides(sc, [("settings.non_penetration", True)]))
+
+
+def test_corner_at_friction_1_5_warns_and_names_the_non_penetration_value():
+    res = invoke("run", paper_path("corner"), "--set", "friction=1.5", "--json", "-")
+    assert res.returncode == 0, res.stderr
+    doc = strict_json(res.stdout)
+    check = doc["model_check"]
+    assert doc["robustness"] == pytest.approx(9.8)
+    assert check["applies"] and check["differs"] and check["reason"] is None
+    other = check["non_penetration"]
+    assert other["status"] == "ok" and other["robustness"] == pytest.approx(7.772, abs=5e-4)
+    assert other["critical"]["direction"] == 51 and other["critical"]["pattern_words"].startswith("virtual sliding")
+    assert check["relative_difference"] == pytest.approx((9.8 - other["minimax"]) / 9.8)
+    pen = check["penetration"]
+    assert pen["direction"] == 51 and pen["paper_value"] >= 9.8 - 1e-9 and pen["contacts"]
+    assert "7.772" in check["warning"] and "into its support" in check["warning"]
+    assert "7.772" in res.stderr and "warning:" in res.stderr  # the summary, moved to stderr by --json -
+
+
+def test_corner_at_friction_0_9_says_nothing():
+    res = invoke("run", paper_path("corner"), "--set", "friction=0.9")
+    assert res.returncode == 0, res.stderr
+    assert "model check" not in res.stdout and "warning" not in res.stdout + res.stderr
+    doc = strict_json(invoke("run", paper_path("corner"), "--set", "friction=0.9", "--json", "-", "-q").stdout)
+    check = doc["model_check"]
+    assert check["applies"] and not check["differs"] and check["warning"] is None and check["penetration"] is None
+    assert check["non_penetration"]["robustness"] == pytest.approx(doc["robustness"], rel=1e-9)
+    assert check["relative_difference"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_quiet_prints_only_the_warning_and_no_model_check_turns_it_off():
+    quiet = invoke("run", paper_path("corner"), "--set", "friction=1.5", "-q")
+    assert quiet.stdout == "" and quiet.stderr.startswith("warning: the paper's model gives 9.8, but 7.772")
+    off = invoke("run", paper_path("corner"), "--set", "friction=1.5", "--no-model-check", "--json", "-")
+    assert "model_check" not in strict_json(off.stdout) and "model check" not in off.stderr
+
+
+def test_the_tipping_direction_is_the_rigid_cubes_limit_with_non_penetration():
+    """Along the tipping direction a rigid cube resists M g / sqrt(8/3); the paper's model resists more."""
+    sc = load_paper("corner", [("friction", 1.5), ("settings.directions", [TIPPING])])
+    paper = robustness_cli.evaluate(sc)
+    check = model_check.check(paper)
+    assert paper.minimax == pytest.approx(6.648, abs=5e-4)
+    assert check.value == pytest.approx(9.8 / math.sqrt(8 / 3), rel=1e-9)  # 6.0012
+    assert check.differs and check.penetration.contacts
+
+
+def test_the_unbounded_case_is_one_case_of_the_model_check():
+    """The corner with one more floor contact resists any upward pull under the paper's model."""
+    data = dict(load_paper("corner").data)
+    data["contacts"] = list(data["contacts"]) + [{"name": "extra", "position": [0, 0.5, -1],
+                                                   "world_normal": [0, 0, 1]}]
+    extra = robustness_cli.scenario_from_dict(data)
+    res = robustness_cli.evaluate(extra)
+    assert res.status == "unbounded"
+    check = model_check.check(res)
+    assert check.unbounded_directions == tuple(range(76)) and check.directions_count == 76
+    assert check.status == "ok" and check.value == pytest.approx(7.772, abs=5e-4) and check.differs
+    assert check.relative_difference is None
+    warning = output.model_check_warning(check)
+    assert warning.startswith("unbounded under the paper's model, but 7.772")
+    text = output.model_check_summary(check, 76)
+    assert text.startswith("  model check unbounded in 76 of 76 directions; with settings.non_penetration: true, 7.772")
+    doc = output.model_check_json(check)
+    assert doc["unbounded_directions"] == list(range(76)) and doc["relative_difference"] is None
+
+
+@pytest.mark.parametrize("case, why", [
+    (dict(method="no-static-friction"), "no kinematics"),
+    (dict(overrides=[("settings.non_penetration", True)]), "settings.non_penetration is already true"),
+    (dict(overrides=[("settings.friction_model", "refined")]), "refined already has non_penetration"),
+])
+def test_where_the_check_does_not_apply(case, why):
+    res = paper_result("corner", case.get("method"), None, case.get("overrides", ()))
+    check = model_check.check(res)
+    assert not check.applies and why in check.reason and check.status is None and check.lp_solves == 0
+    assert output.model_check_summary(check, 76) == "" and output.model_check_warning(check) is None
+    doc = output.model_check_json(check)
+    assert doc["non_penetration"] is None and not doc["differs"]
+
+
+def test_run_of_the_earlier_measure_still_lists_its_unbounded_directions_in_the_json():
+    doc = strict_json(invoke("run", paper_path("corner"), "--method", "no-static-friction", "--json", "-", "-q").stdout)
+    check = doc["model_check"]
+    assert not check["applies"] and check["unbounded_directions"] == list(range(76))
+
+
+# --------------------------------------------------------------------------------------------
+# what must hold: the non-penetration model only removes patterns, and the reuse is exact
+
+CASES = [("push-stationary", ()), ("push-one-finger", ()), ("push-two-fingers", ()), ("tumbling", ()),
+         ("tumbling", (("object.pose.angle_deg", 8),)), ("corner", (("friction", 0.5),)),
+         ("corner", (("friction", 0.9),)), ("corner", (("friction", 1.3),)), ("corner", (("friction", 1.5),))]
+
+
+@pytest.mark.parametrize("name, overrides", CASES, ids=[f"{n}{dict(o)}" for n, o in CASES])
+def test_the_check_equals_a_full_evaluation_and_never_exceeds_the_paper(name, overrides):
+    paper = paper_result(name, overrides=overrides)
+    check = model_check.check(paper)
+    full = non_penetration(load_paper(name, overrides))
+    assert check.status == full.status
+    assert check.value == pytest.approx(full.minimax, rel=1e-9, abs=1e-9)
+    assert at_most(check.value, paper.minimax)
+    exact = paper.direction_exact  # elsewhere the fast search proved only a lower bound
+    assert np.all(full.direction_values[exact] <= paper.direction_values[exact] * (1 + 1e-9) + 1e-9)
+    assert check.differs == (abs(paper.minimax - full.minimax) > tolerances.MODEL_DIFFERENCE * paper.minimax)
+    if check.critical_direction is not None:  # the reported direction attains the value
+        at = robustness_cli.evaluate(with_overrides(load_paper(name, overrides), [
+            ("settings.non_penetration", True), ("settings.directions", [check.critical_vector.tolist()])]))
+        assert at.minimax == pytest.approx(check.value, rel=1e-7, abs=1e-9)
+
+
+def boxes_on_a_floor(rng, count):
+    """Boxes standing on a floor face, with one or two random contacts besides (walls or fingers),
+    a random friction coefficient and, for some, turned tangent bases."""
+    for _ in range(count):
+        extra = random_box(rng)["contacts"][: int(rng.integers(1, 3))]
+        data = box_on_floor([floor_face()] + extra, friction=float(rng.uniform(0.2, 1.5)))
+        data["settings"]["tangent_rotation_deg"] = float(rng.choice([0.0, 0.0, rng.uniform(0, 90)]))
+        yield scenario(data)
+
+
+def test_on_random_boxes_the_check_equals_a_full_evaluation():
+    differs = 0
+    for sc in boxes_on_a_floor(np.random.default_rng(5), 16):
+        paper = robustness_cli.evaluate(sc)
+        check = model_check.check(paper)
+        full = non_penetration(sc)
+        assert check.status == full.status
+        if paper.status == "no-equilibrium":
+            assert full.status == "no-equilibrium"
+        if math.isfinite(full.minimax):
+            assert check.value == pytest.approx(full.minimax, rel=1e-7, abs=1e-7)
+        else:
+            assert check.value == full.minimax
+        assert at_most(check.value, paper.minimax)
+        differs += check.differs
+    assert differs >= 2  # the sample holds cases where the models differ
+
+
+def test_a_pattern_kept_by_non_penetration_needs_no_penetration_and_the_explanation_does():
+    paper = paper_result("corner", overrides=(("friction", 1.5),))
+    check = model_check.check(paper)
+    lp_model = paper.model.dimensionless()
+    np_model = dataclasses.replace(lp_model, non_penetration=True)
+    kept = kinematics.maximal_patterns(np_model).maximal
+    assert all(model_check.penetrating_contacts(lp_model, p) == () for p in kept[:5])
+    pen = check.penetration
+    assert pen.pattern not in set(kept) and set(pen.contacts) <= {"floor/1", "floor/2", "floor/3", "floor/4",
+                                                                  "floor/centroid", "wall/1", "wall/2", "wall/3",
+                                                                  "wall/4", "wall/centroid"}
+    assert pen.contacts  # and none of them slides in the pattern
+    assert all(pen.pattern[paper.model.names.index(c)] == 0 for c in pen.contacts)
+
+
+def test_certify_gives_both_brackets():
+    res = invoke("run", paper_path("corner"), "--set", "friction=1.5", "--certify", "--json", "-")
+    assert res.returncode == 0, res.stderr
+    doc = strict_json(res.stdout)
+    paper, both = doc["certified"], doc["model_check"]["certified"]
+    assert both["paper"] == {"lower": paper["lower"], "upper": paper["upper"]}
+    other = both["non_penetration"]
+    assert other["status"] == "closed" and both["differs"] is True
+    assert other["lower"] <= paper["upper"]  # z*(non-penetration) <= z*(paper) <= the paper's upper bound
+    assert other["lower"] == pytest.approx(5.945, abs=1e-3) and other["upper"] == pytest.approx(6.001, abs=1e-3)
+    assert paper["lower"] == pytest.approx(6.308, abs=1e-3) and paper["upper"] == pytest.approx(6.371, abs=1e-3)
+    assert "certified 5.945 <= z* <= 6.001 with non-penetration" in res.stderr
