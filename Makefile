@@ -50,10 +50,11 @@ meshes: venv
 	$(BIN)/python scenarios/meshes/make_meshes.py
 
 ## figures: the paper's Fig. 6 and Fig. 9 curves, CSVs and PNGs in docs/ (JOBS processes), each
-## point with the bracket of the minimum over every direction (--certify), drawn as a band
+## point with the bracket of the minimum over every direction (--certify), drawn as a band; Fig. 6
+## also with settings.non_penetration: true (--model-check), drawn where it differs from the paper's
 JOBS ?= 2
 figures: venv
-	$(BIN)/robustness sweep scenarios/paper/corner.yaml --certify --jobs $(JOBS) -o docs/fig6-corner.csv
+	$(BIN)/robustness sweep scenarios/paper/corner.yaml --certify --model-check --jobs $(JOBS) -o docs/fig6-corner.csv
 	$(BIN)/robustness plot docs/fig6-corner.csv -o docs/fig6-corner.png \
 		--title "Fig. 6: cube on a corner, robustness against friction"
 	$(BIN)/robustness sweep scenarios/paper/tumbling.yaml --certify --jobs $(JOBS) -o docs/fig9-tumbling.csv

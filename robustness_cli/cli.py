@@ -204,9 +204,11 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
               help="With --certify: the most cells per point (20,000,000).")
 @click.option("--scheduler", metavar="ADDRESS",
               help="Evaluate the points on the workers of this Dask scheduler (needs the dask extra).")
+@click.option("--model-check", "model_check_on", is_flag=True,
+              help="Also the value with settings.non_penetration: true at each point (and its bracket with --certify).")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary line.")
 def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, certify_on, gap, certify_budget,
-          scheduler, quiet):
+          scheduler, model_check_on, quiet):
     """Evaluate SCENARIO over a grid of parameter values into a tidy CSV."""
     import os
 
@@ -219,7 +221,8 @@ def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, cert
         axes = [grid.parse_axis(s) for s in sets]
         plan = grid.make_plan(sc, axes, grid.parse_methods(methods), search,
                               grid.parse_shard(shard) if shard else (1, 1),
-                              certify=certify_options(certify_on, gap, certify_budget))
+                              certify=certify_options(certify_on, gap, certify_budget),
+                              model_check=model_check_on)
         if scheduler is not None and jobs != 1:
             raise InputError("--jobs and --scheduler: give one of them (the cluster's workers are the processes)")
         client = cluster.connect(scheduler)[0] if scheduler is not None else None

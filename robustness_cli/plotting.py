@@ -15,7 +15,7 @@ import math
 import os
 from pathlib import Path
 
-from . import files
+from . import files, tolerances
 from .batch import table
 from .errors import InputError
 
@@ -27,9 +27,15 @@ LABELS = {
     "object.mass": "object mass [kg]",
 }
 Y_LABEL = "robustness [N, R-norm]"
+#: the series of sweep --model-check's columns: the paper's model with settings.non_penetration: true
+NON_PENETRATION = "non-penetration"
 METHOD_NAMES = {"paper": "paper (with static-friction constraints)",
-                "no-static-friction": "no static friction (reference [10])"}
-STYLES = {"paper": ("tab:blue", "o", "-"), "no-static-friction": ("tab:orange", "s", "--")}
+                "no-static-friction": "no static friction (reference [10])",
+                NON_PENETRATION: "paper with non-penetration (settings.non_penetration: true)"}
+STYLES = {"paper": ("tab:blue", "o", "-"), "no-static-friction": ("tab:orange", "s", "--"),
+          NON_PENETRATION: ("tab:green", "v", "-.")}
+#: a point of the non-penetration series where it agrees with the paper's: not drawn (a gap)
+SAME = "same"
 FILE_MARKERS = ("o", "D", "s", "v", "P", "X")
 
 
@@ -94,15 +100,42 @@ def series(path, x=None):
             xv = float(r[x])
         except ValueError:
             raise InputError(f"column {x!r} holds {r[x]!r}, not a number", str(path), None, r["row"] + 2) from None
-        label = r["method"] + "".join(f", {p}={r[p]}" for p in others)
+        rest = "".join(f", {p}={r[p]}" for p in others)
         value = _number(r["robustness"])
         bracket = (_number(r.get("lower")), _number(r.get("upper")))  # with --certify; None without
-        out.setdefault(label, []).append((xv, value, r["status"], r["method"], bracket))
+        out.setdefault(r["method"] + rest, []).append((xv, value, r["status"], r["method"], bracket))
+        if r.get("non_penetration_status"):  # sweep --model-check
+            other = (xv, _number(r["non_penetration"]), r["non_penetration_status"], NON_PENETRATION,
+                     (_number(r.get("non_penetration_lower")), _number(r.get("non_penetration_upper"))),
+                     _differs(r))
+            out.setdefault(NON_PENETRATION + rest, []).append(other)
     for pts in out.values():
         pts.sort(key=lambda p: p[0])
+    for label, pts in out.items():
+        if label.startswith(NON_PENETRATION):
+            out[label] = _where_it_differs(pts)
     if not rows:
         raise InputError("the sweep has no rows", str(path))
-    return x, out
+    return x, {k: v for k, v in out.items() if any(p[2] != SAME for p in v)}
+
+
+def _differs(r) -> bool:
+    """Does a row's non-penetration value (or bracket) differ from the paper's (model_check.py)?"""
+    if r["non_penetration_status"] != r["status"]:
+        return True
+    a, b = _number(r["robustness"]), _number(r["non_penetration"])
+    if a is not None and b is not None and a != b and abs(a - b) > tolerances.MODEL_DIFFERENCE * max(abs(a), abs(b)):
+        return True
+    lower, upper = _number(r.get("lower")), _number(r.get("non_penetration_upper"))
+    return lower is not None and upper is not None and upper < lower  # the brackets are disjoint
+
+
+def _where_it_differs(pts) -> list:
+    """The non-penetration points where they differ from the paper's and their neighbours (where the
+    curve leaves the paper's); the others marked SAME, so that they are not drawn."""
+    flags = [p[5] for p in pts]
+    keep = [f or (i > 0 and flags[i - 1]) or (i + 1 < len(flags) and flags[i + 1]) for i, f in enumerate(flags)]
+    return [p[:5] if k else (p[0], None, SAME, p[3], (None, None)) for p, k in zip(pts, keep, strict=True)]
 
 
 def combined(csv_paths, x=None, labels=None):
@@ -160,8 +193,10 @@ def plot(csv_path, out_path, x=None, title=None, dpi=150, labels=None) -> dict:
         xs = [p[0] for p in pts]
         ys = [p[1] if p[2] == "ok" else math.nan for p in pts]
         ax.plot(xs, ys, color=color, marker=marker, markersize=4, linestyle=ls, label=name)
-        band = [(p[0], p[5][0], p[5][1]) for p in pts if p[5][0] is not None and p[5][1] is not None
-                and math.isfinite(p[5][1])]
+        shown = [p[5][0] is not None and p[5][1] is not None and math.isfinite(p[5][1]) for p in pts]
+        band = [(p[0], p[5][0], p[5][1]) for p, s in zip(pts, shown, strict=True) if s]
+        if band and method == NON_PENETRATION:  # gaps where it agrees with the paper's
+            band = [(p[0], *(p[5] if s else (math.nan, math.nan))) for p, s in zip(pts, shown, strict=True)]
         if band:  # the minimum over every direction lies in it (--certify)
             n_bands += 1
             bx, lo, hi = (list(v) for v in zip(*band, strict=True))
@@ -173,7 +208,7 @@ def plot(csv_path, out_path, x=None, title=None, dpi=150, labels=None) -> dict:
             n_unbounded += len(ux)
             ax.plot(ux, [top] * len(ux), color=color, marker="^", markersize=7, linestyle="none",
                     clip_on=False, label=f"{name}: unbounded (+inf)")
-        ox = [p[0] for p in pts if p[2] not in ("ok", "unbounded")]
+        ox = [p[0] for p in pts if p[2] not in ("ok", "unbounded", SAME)]
         if ox:
             n_other += len(ox)
             ax.plot(ox, [bottom] * len(ox), color=color, marker="x", markersize=7, linestyle="none",

@@ -202,3 +202,62 @@ def test_certify_gives_both_brackets():
     assert other["lower"] == pytest.approx(5.945, abs=1e-3) and other["upper"] == pytest.approx(6.001, abs=1e-3)
     assert paper["lower"] == pytest.approx(6.308, abs=1e-3) and paper["upper"] == pytest.approx(6.371, abs=1e-3)
     assert "certified 5.945 <= z* <= 6.001 with non-penetration" in res.stderr
+
+
+# --------------------------------------------------------------------------------------------
+# sweep --model-check and the plot
+
+def test_sweep_model_check_columns(tmp_path):
+    out, lines = tmp_path / "s.csv", tmp_path / "s.jsonl"
+    res = invoke("sweep", paper_path("corner"), "--set", "friction=0.9,1.5", "--model-check", "-o", out,
+                 "--jsonl", lines, "-q")
+    assert res.returncode == 0, res.stderr
+    from robustness_cli.batch import table
+
+    header, rows = table.read_table(out)
+    assert header[header.index("note") + 1: header.index("scenario")] == ["non_penetration", "non_penetration_status"]
+    got = {(r["friction"], r["method"]): r for r in rows}
+    assert float(got["0.9", "paper"]["non_penetration"]) == pytest.approx(float(got["0.9", "paper"]["robustness"]))
+    assert float(got["1.5", "paper"]["non_penetration"]) == pytest.approx(7.772, abs=5e-4)
+    assert got["1.5", "no-static-friction"]["non_penetration"] == "" == got["1.5", "no-static-friction"][
+        "non_penetration_status"]  # the earlier measure: the check does not apply
+    docs = [strict_json(line) for line in lines.read_text().splitlines()]
+    assert [d["non_penetration"] is None for d in docs] == [False, True, False, True]
+    plain = invoke("sweep", paper_path("corner"), "--set", "friction=0.9,1.5", "-q")
+    assert "non_penetration" not in plain.stdout.splitlines()[0]
+    assert plain.stdout.splitlines()[1].split(",")[-2] != rows[0]["sweep_id"]  # another sweep: resume refuses it
+    again = invoke("sweep", paper_path("corner"), "--set", "friction=0.9,1.5", "--model-check", "-o", out, "--resume")
+    assert again.returncode == 0 and "0 computed" in again.stderr, again.stderr
+
+
+def test_sweep_model_check_with_certify_has_both_brackets(tmp_path):
+    out = tmp_path / "s.csv"
+    res = invoke("sweep", paper_path("push-two-fingers"), "--set", "friction=0.3", "--certify", "--model-check",
+                 "-o", out, "-q")
+    assert res.returncode == 0, res.stderr
+    from robustness_cli.batch import table
+
+    _, (row,) = table.read_table(out)
+    assert row["non_penetration_certified"] == "closed" == row["certified"]
+    assert float(row["non_penetration_lower"]) <= float(row["upper"]) + 1e-9
+    assert float(row["non_penetration_lower"]) <= float(row["non_penetration_upper"]) + 1e-9
+
+
+def test_the_plot_draws_the_non_penetration_curve_where_it_differs(tmp_path):
+    from robustness_cli import plotting
+    from robustness_cli.batch import grid
+
+    plan = grid.make_plan(load_paper("corner"), [grid.parse_axis("friction=1.0,1.1,1.2,1.3,1.5")], ("paper",),
+                          model_check=True)
+    recs = [grid.compute(plan, t) for t in plan.tasks()]
+    out = tmp_path / "s.csv"
+    out.write_text("".join(grid.csv_line(plan.header, r) for r in [{k: k for k in plan.header}, *recs]))
+    _, data = plotting.series(out)
+    assert list(data) == ["paper", plotting.NON_PENETRATION]
+    drawn = [(p[0], p[2]) for p in data[plotting.NON_PENETRATION]]
+    # 1.3 and 1.5 differ; 1.2 is drawn too, where the curve leaves the paper's; 1.0 and 1.1 are not
+    assert drawn == [(1.0, plotting.SAME), (1.1, plotting.SAME), (1.2, "ok"), (1.3, "ok"), (1.5, "ok")]
+    same = grid.make_plan(load_paper("corner"), [grid.parse_axis("friction=0.5,0.9")], ("paper",), model_check=True)
+    out.write_text("".join(grid.csv_line(same.header, r) for r in
+                           [{k: k for k in same.header}, *(grid.compute(same, t) for t in same.tasks())]))
+    assert list(plotting.series(out)[1]) == ["paper"]  # where the models agree, one curve

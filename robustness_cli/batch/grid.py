@@ -31,6 +31,10 @@ RESULT_COLUMNS = ("method", "robustness", "status", "critical_direction", "criti
                   "lp_solves", "seconds", "note")
 META_COLUMNS = ("scenario", "sweep_id", "rows_total")
 CERTIFY_COLUMNS = ("lower", "upper", "certified")  # with --certify: the bracket and its status
+#: with --model-check: the same point with settings.non_penetration: true (model_check.py), its
+#: bracket too with --certify; empty where the check does not apply (the earlier measure)
+MODEL_CHECK_COLUMNS = ("non_penetration", "non_penetration_status")
+MODEL_CHECK_CERTIFY_COLUMNS = ("non_penetration_lower", "non_penetration_upper", "non_penetration_certified")
 INVALID_POINT = "invalid point: "  # the note of a row whose point the scenario's validation refuses
 
 
@@ -120,6 +124,7 @@ class Plan:
     search: str
     shard: tuple = (1, 1)
     certify: tuple | None = None  # (gap, budget): bracket the minimum over every direction too
+    model_check: bool = False  # the non-penetration value beside the paper's (columns of their own)
 
     @property
     def points(self) -> int:
@@ -135,6 +140,8 @@ class Plan:
     @property
     def header(self) -> list:
         extra = CERTIFY_COLUMNS if self.certify is not None else ()
+        if self.model_check:
+            extra += MODEL_CHECK_COLUMNS + (MODEL_CHECK_CERTIFY_COLUMNS if self.certify is not None else ())
         return ["row", "point", *[a.path for a in self.axes], *RESULT_COLUMNS, *extra, *META_COLUMNS]
 
     @functools.cached_property
@@ -146,6 +153,8 @@ class Plan:
                  "methods": list(self.methods), "search": self.search}
         if self.certify is not None:
             ident["certify"] = list(self.certify)
+        if self.model_check:
+            ident["model_check"] = True
         text = json.dumps(ident, sort_keys=True, default=str, allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -182,7 +191,8 @@ class Plan:
                 yield Task(point * m + j, point, values, method)
 
 
-def make_plan(scenario, axes=(), methods=(), search=None, shard=(1, 1), check=True, certify=None) -> Plan:
+def make_plan(scenario, axes=(), methods=(), search=None, shard=(1, 1), check=True, certify=None,
+              model_check=False) -> Plan:
     """Combine the scenario's ``sweep:`` block with extra axes (same path: replaced) and methods.
 
     With ``check``, the first grid point's scenario is validated now, so a bad value there (and
@@ -203,7 +213,7 @@ def make_plan(scenario, axes=(), methods=(), search=None, shard=(1, 1), check=Tr
     if search not in SEARCHES:
         raise InputError(f"--search: expected one of {', '.join(SEARCHES)}, got {search!r}", scenario.path)
     plan = Plan(scenario, tuple(merged.values()), methods, search, tuple(shard),
-                None if certify is None else tuple(certify))
+                None if certify is None else tuple(certify), bool(model_check))
     if plan.points > MAX_POINTS:
         raise InputError(f"the grid has {plan.points} points (at most {MAX_POINTS})", scenario.path)
     if check:
@@ -255,13 +265,34 @@ def compute(plan: Plan, task: Task) -> dict:
             "pattern": res.pattern_words if res.critical_direction is not None else None,
             "lp_solves": int(res.counts.get("lp_solves", 0)), "seconds": round(res.seconds, 6),
             "note": "" if res.status != "no-equilibrium" else f"eq. (33) gives {output.fmt(res.minimax)}"})
+        bracket = None
         if plan.certify is not None:
             from ..minimum.certify import certify
 
             bracket = certify(res, *plan.certify)
             rec.update({"lower": bracket.lower, "upper": bracket.upper, "certified": bracket.status})
+        if plan.model_check:
+            rec.update(model_check_cells(res, plan.certify, bracket))
     rec.update({"scenario": plan.scenario.name, "sweep_id": plan.sweep_id, "rows_total": plan.rows_total})
     return rec
+
+
+def model_check_cells(res, certify=None, bracket=None) -> dict:
+    """The --model-check columns of a row: the non-penetration value (inf when unbounded, empty
+    for no-equilibrium), its status and, with --certify, its bracket; empty where the check does
+    not apply."""
+    from .. import model_check
+
+    check = model_check.check(res, certify, bracket)
+    if not check.applies:
+        return dict.fromkeys(MODEL_CHECK_COLUMNS + (MODEL_CHECK_CERTIFY_COLUMNS if certify is not None else ()))
+    value = check.value if check.status == "ok" else (float("inf") if check.status == "unbounded" else None)
+    out = {"non_penetration": value, "non_penetration_status": check.status}
+    if check.certified is not None:
+        c = check.certified
+        out.update({"non_penetration_lower": c.lower, "non_penetration_upper": c.upper,
+                    "non_penetration_certified": c.status})
+    return out
 
 
 def csv_line(plan_header, rec) -> str:
@@ -278,7 +309,9 @@ def json_line(rec) -> str:
     doc["format"] = FORMAT
     if doc.get("status") != "ok":
         doc["robustness"] = None
-    for key in ("lower", "upper"):  # the bracket of --certify: infinite bounds as "inf", "-inf"
+    if doc.get("non_penetration_status") not in (None, "ok"):
+        doc["non_penetration"] = None  # as robustness: null unless its status is ok
+    for key in ("lower", "upper", "non_penetration_lower", "non_penetration_upper"):  # infinite bounds: "inf", "-inf"
         if isinstance(doc.get(key), float):
             doc[key] = output.number(doc[key])
     return json.dumps(doc, allow_nan=False) + "\n"
