@@ -358,7 +358,8 @@ def model_check_summary(check, directions: int) -> str:
     if pen is not None:
         value = fmt(pen.paper_value) if pen.exact else f"at least {fmt(pen.paper_value)}"
         value = "any disturbance" if pen.paper_value == float("inf") else value
-        pushes = (f", whose least-penetrating virtual motion pushes {', '.join(pen.contacts)} into their support"
+        their = "their" if len(pen.contacts) > 1 else "its"
+        pushes = (f", whose least-penetrating virtual motion pushes {', '.join(pen.contacts)} into {their} support"
                   if pen.contacts else "")
         lines.append(f"{pad}the paper's model resists {value} there, with {pen.pattern_words}{pushes}")
     if check.certified is not None:

@@ -31,7 +31,7 @@ Y_LABEL = "robustness [N, R-norm]"
 NON_PENETRATION = "non-penetration"
 METHOD_NAMES = {"paper": "paper (with static-friction constraints)",
                 "no-static-friction": "no static friction (reference [10])",
-                NON_PENETRATION: "paper with non-penetration (settings.non_penetration: true)"}
+                NON_PENETRATION: "paper with non-penetration"}
 STYLES = {"paper": ("tab:blue", "o", "-"), "no-static-friction": ("tab:orange", "s", "--"),
           NON_PENETRATION: ("tab:green", "v", "-.")}
 #: a point of the non-penetration series where it agrees with the paper's: not drawn (a gap)
