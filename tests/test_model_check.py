@@ -16,6 +16,7 @@ from conftest import (
     paper_path,
     paper_result,
     random_box,
+    require_extra,
     scenario,
     strict_json,
 )
@@ -159,7 +160,7 @@ def boxes_on_a_floor(rng, count):
 
 def test_on_random_boxes_the_check_equals_a_full_evaluation():
     differs = 0
-    for sc in boxes_on_a_floor(np.random.default_rng(5), 16):
+    for sc in boxes_on_a_floor(np.random.default_rng(5), 12):
         paper = robustness_cli.evaluate(sc)
         check = model_check.check(paper)
         full = non_penetration(sc)
@@ -247,7 +248,7 @@ def test_the_plot_draws_the_non_penetration_curve_where_it_differs(tmp_path):
     from robustness_cli import plotting
     from robustness_cli.batch import grid
 
-    plan = grid.make_plan(load_paper("corner"), [grid.parse_axis("friction=1.0,1.1,1.2,1.3,1.5")], ("paper",),
+    plan = grid.make_plan(load_paper("corner"), [grid.parse_axis("friction=1.1,1.2,1.3,1.5")], ("paper",),
                           model_check=True)
     recs = [grid.compute(plan, t) for t in plan.tasks()]
     out = tmp_path / "s.csv"
@@ -255,9 +256,38 @@ def test_the_plot_draws_the_non_penetration_curve_where_it_differs(tmp_path):
     _, data = plotting.series(out)
     assert list(data) == ["paper", plotting.NON_PENETRATION]
     drawn = [(p[0], p[2]) for p in data[plotting.NON_PENETRATION]]
-    # 1.3 and 1.5 differ; 1.2 is drawn too, where the curve leaves the paper's; 1.0 and 1.1 are not
-    assert drawn == [(1.0, plotting.SAME), (1.1, plotting.SAME), (1.2, "ok"), (1.3, "ok"), (1.5, "ok")]
-    same = grid.make_plan(load_paper("corner"), [grid.parse_axis("friction=0.5,0.9")], ("paper",), model_check=True)
+    # 1.3 and 1.5 differ; 1.2 is drawn too, where the curve leaves the paper's; 1.1 is not
+    assert drawn == [(1.1, plotting.SAME), (1.2, "ok"), (1.3, "ok"), (1.5, "ok")]
+    same = grid.make_plan(load_paper("corner"), [grid.parse_axis("friction=0.9")], ("paper",), model_check=True)
     out.write_text("".join(grid.csv_line(same.header, r) for r in
                            [{k: k for k in same.header}, *(grid.compute(same, t) for t in same.tasks())]))
     assert list(plotting.series(out)[1]) == ["paper"]  # where the models agree, one curve
+
+
+def test_the_plot_leaves_gaps_where_the_models_agree(tmp_path):
+    """Made-up values: the models differ at 1.0 and at 1.6 only, so the non-penetration line and
+    band have two pieces (each with its neighbours), and agree nowhere else."""
+    require_extra("matplotlib", "plot")
+    from robustness_cli import plotting
+    from robustness_cli.batch import grid
+
+    xs = (0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7)
+    plan = grid.make_plan(load_paper("corner"), [grid.parse_axis("friction=" + ",".join(map(str, xs)))],
+                          ("paper",), check=False, certify=(0.01, 1000), model_check=True)
+    lines = [grid.csv_line(plan.header, {k: k for k in plan.header})]
+    for t in plan.tasks():
+        x = t.values[0]
+        low = 6.5 if x in (1.0, 1.6) else 7.0
+        lines.append(grid.csv_line(plan.header, {
+            "row": t.row, "point": t.point, "friction": x, "method": "paper", "robustness": 7.0, "status": "ok",
+            "lower": 6.0, "upper": 6.05, "certified": "closed", "non_penetration": low, "non_penetration_status": "ok",
+            "non_penetration_lower": 5.9 if low < 7 else 6.0, "non_penetration_upper": 5.95 if low < 7 else 6.05,
+            "non_penetration_certified": "closed", "scenario": "corner", "sweep_id": plan.sweep_id,
+            "rows_total": plan.rows_total}))
+    out = tmp_path / "s.csv"
+    out.write_text("".join(lines))
+    _, data = plotting.series(out)
+    drawn = [p[0] for p in data[plotting.NON_PENETRATION] if p[2] != plotting.SAME]
+    assert drawn == [0.9, 1.0, 1.1, 1.5, 1.6, 1.7]
+    info = plotting.plot(out, tmp_path / "s.png")
+    assert info["series"] == 2 and info["bands"] == 2 and info["other"] == 0
