@@ -18,8 +18,11 @@ what the paper's evaluation found:
   paper's search) has a non-penetration value of at least z through that pattern; since the
   minimum is at most z (the inequality above), such a direction cannot lower it. Once z <= 0, a
   pattern that stays feasible and holds the object without disturbance covers every direction;
-- only the other directions are searched again, with the fast search on the non-penetration
-  model (the contact model is reused, only its direction set is cut down).
+- only the other directions are searched again, by the fast search's pattern search
+  (measure.PatternSearch) on the same contact model with non-penetration, lowest paper value
+  first, each search stopping as soon as a pattern reaches the least value known: at first the
+  paper's, which the minimum cannot exceed, so that where the models agree no direction is
+  searched to the end.
 
 With ``certify`` the non-penetration result is computed over the whole direction set and its
 minimum over every direction bracketed, beside the paper's bracket.
@@ -155,9 +158,9 @@ def _reusing(result, np_model) -> _Found:
     crit = result.critical_direction
     if z == -INF:  # some direction that no pattern of the paper resists, nor one of its sub-models
         return _Found(z, False, crit, None, 0, 0)
-    n = len(result.model.directions)
+    values = np.asarray(result.direction_values, dtype=float)
     kept = set(kinematics.maximal_patterns(np_model.dimensionless()).maximal)
-    covered = np.zeros(n, dtype=bool)
+    covered = np.zeros(len(values), dtype=bool)
     best = {}  # direction -> (cell value, pattern) of the best kept pattern that reaches z there
     holding = None  # a kept pattern that holds the object without disturbance
     for row in result.pattern_rows:
@@ -169,25 +172,31 @@ def _reusing(result, np_model) -> _Found:
             if _reaches(cell.value, z, result.value_unit) and cell.value > best.get(i, (-INF,))[0]:
                 covered[i] = True
                 best[i] = (cell.value, row.pattern)
-    equilibrium = holding is not None
-    if equilibrium and z <= value_slack(0.0, result.value_unit):
-        covered[:] = True  # every direction is at least 0 >= z
     pattern = best.get(crit, (None, holding))[1] if crit is not None else None
+    if holding is not None and z <= value_slack(0.0, result.value_unit):
+        covered[:] = True  # every direction is at least 0 >= z
     todo = np.flatnonzero(~covered)
-    if not len(todo) and (equilibrium or result.status == "no-equilibrium"):
-        return _Found(z, equilibrium, crit, pattern, 0, 0)
-    # with every direction covered, one direction still tells whether a pattern holds the object
-    cut_directions = todo if len(todo) else np.array([crit if crit is not None else 0])
-    cut = dataclasses.replace(np_model, directions=np_model.directions[cut_directions])
-    res = measure.evaluate(cut)
-    lp_solves = int(res.counts.get("lp_solves", 0))
-    equilibrium = res.status != "no-equilibrium"
-    sub = None if res.critical_direction is None else int(cut_directions[res.critical_direction])
-    if res.minimax < z:  # lower than the paper's somewhere: the least of the searched directions
-        return _Found(float(res.minimax), equilibrium, sub, res.critical_pattern, len(todo), lp_solves)
-    if crit is not None and covered[crit]:
-        return _Found(z, equilibrium, crit, pattern, len(todo), lp_solves)
-    return _Found(z, equilibrium, sub, res.critical_pattern, len(todo), lp_solves)
+    if not len(todo) and (holding is not None or result.status == "no-equilibrium"):
+        return _Found(z, holding is not None, crit, pattern, 0, 0)
+    # the other directions, lowest paper value first, each search stopping once a pattern
+    # reaches the least value known (at first the paper's, which the minimum cannot exceed)
+    unit = result.value_unit
+    search = measure.PatternSearch(np_model.dimensionless())
+    equilibrium = search.equilibrium_pattern is not None
+    if equilibrium and z <= value_slack(0.0, unit):
+        todo = todo[:0]
+    least, where = z / unit, None
+    for i in todo[np.argsort(values[todo], kind="stable")]:
+        found = search.direction(int(i), least)
+        if not found.reached and found.value < least:
+            least, where = found.value, (int(i), found.pattern)
+        elif i == crit and found.pattern is not None:
+            pattern = search.patterns[found.pattern]  # it reaches the paper's value there
+    if where is None:  # no direction below the paper's value
+        return _Found(z, equilibrium, crit, pattern, len(todo), search.lp_solves)
+    i, j = where
+    return _Found(least * unit, equilibrium, i, search.patterns[j] if j is not None else None, len(todo),
+                  search.lp_solves)
 
 
 def _reaches(v: float, z: float, unit: float) -> bool:
