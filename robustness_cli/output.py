@@ -277,7 +277,7 @@ def certified_summary(c) -> str:
 # the model check (model_check.ModelCheck): the same scenario with settings.non_penetration: true
 
 def model_check_warning(check) -> str | None:
-    """Why the paper's value is the model's rather than the manipulation's, when the two differ."""
+    """Why the paper's value may be the model's rather than the manipulation's, when the two differ."""
     if not check.applies or not (check.differs or check.certified_differs):
         return None
     pen = check.penetration
@@ -286,6 +286,8 @@ def model_check_warning(check) -> str | None:
                   else "")
                + ", which eq. (28) allows because it constrains only the contacts in virtual sliding")
     where = f"along direction {pen.direction} " if pen is not None else ""
+    which = ("; a rigid body cannot make them, but non-penetration with the paper's per-component signs also "
+             "leaves out sliding exactly along a tangent: robustness simulate tells which the object follows")
     if check.differs and check.paper_status == "unbounded":
         return (f"unbounded under the paper's model, but {fmt(check.value)} ({check.status}) with "
                 f"settings.non_penetration: true: {where}the paper's model resists any disturbance {through}; "
@@ -294,12 +296,11 @@ def model_check_warning(check) -> str | None:
         share = f", {100 * check.relative_difference:.1f}% lower" if check.relative_difference is not None else ""
         other = fmt(check.value) + ("" if check.status == "ok" else f" ({check.status})")
         return (f"the paper's model gives {fmt(check.paper_value)}, but {other} with settings.non_penetration: true"
-                f"{share}: {where}the paper's model resists more {through}; {fmt(check.paper_value)} is the "
-                "model's value, not the manipulation's")
+                f"{share}: {where}the paper's model resists more {through}{which}")
     c, p = check.certified, check.paper_certified
     return (f"the minimum over every direction is between {fmt(c.lower)} and {fmt(c.upper)} with "
             f"settings.non_penetration: true, below the paper's {fmt(p.lower)} to {fmt(p.upper)}: the paper's "
-            "model resists more only through virtual motions that push a contact into its support")
+            f"model resists more {through}{which}")
 
 
 def model_check_json(check) -> dict:
