@@ -144,13 +144,27 @@ def _point_polygon_distance(p, poly, normal) -> float:
 # -------------------------------------------------------------------------------------------
 # construction
 
+_BOXES: dict = {}  # (size, center) -> Polyhedron: a sweep or an optimizer validates its scenario once per point
+_BOXES_SIZE = 64
+
+
 def box(size, center=(0.0, 0.0, 0.0)) -> Polyhedron:
-    """The box with side lengths ``size``, centred on ``center``."""
+    """The box with side lengths ``size``, centred on ``center`` (the same object, with read-only
+    arrays, for the same sides and centre)."""
+    key = (tuple(float(x) for x in size), tuple(float(x) for x in center))
+    if key in _BOXES:
+        return _BOXES[key]
     h = 0.5 * np.asarray(size, dtype=float)
     signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
     # vertex index = 4 * (x > 0) + 2 * (y > 0) + (z > 0); faces counter-clockwise from outside
     faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
-    return from_faces(signs * h + np.asarray(center, dtype=float), faces)
+    body = from_faces(signs * h + np.asarray(center, dtype=float), faces)
+    for a in (body.vertices, body.normals, body.offsets):
+        a.flags.writeable = False
+    if len(_BOXES) >= _BOXES_SIZE:
+        _BOXES.pop(next(iter(_BOXES)))
+    _BOXES[key] = body
+    return body
 
 
 def polyhedron(vertices, faces=None) -> Polyhedron:
