@@ -31,10 +31,15 @@ __all__ = ["evaluate", "Result", "PatternRow", "Cell", "PatternSearch", "Directi
            "ColumnForceLP", "ColumnLayout", "ForceModel", "ForceSolution", "Certificate", "Certificates", "INF", "FREE"]
 
 
-def evaluate(model: ContactModel, method: str = "paper", search: str = "fast") -> Result:
+def evaluate(model: ContactModel, method: str = "paper", search: str = "fast",
+             stop_below: float | None = None) -> Result:
     """Eq. (33) for one contact model: ``method`` paper or no-static-friction, ``search`` fast or
     exhaustive. The LPs are built in the scene's own units (ContactModel.dimensionless); the
-    result is in the units of ``model``."""
+    result is in the units of ``model``.
+
+    ``stop_below`` (the paper's measure with the fast search; ignored otherwise): the search may
+    stop once the value is known to lie below it, and a minimax below it is then only an upper
+    bound on eq. (33) (see fast.fast)."""
     t0 = time.perf_counter()
     lp_model = model.dimensionless()
     if method == "no-static-friction":
@@ -42,7 +47,8 @@ def evaluate(model: ContactModel, method: str = "paper", search: str = "fast") -
     elif search == "exhaustive":
         res = exhaustive(lp_model)
     else:
-        res = fast(lp_model)
+        cut = None if stop_below is None else stop_below * model.units.value / lp_model.units.value
+        res = fast(lp_model, cut)
     res = in_units_of(res, model)
     res.seconds = time.perf_counter() - t0
     return res

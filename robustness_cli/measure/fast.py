@@ -27,8 +27,12 @@ from .search import PatternSearch
 INF = float("inf")
 
 
-def fast(model: ContactModel) -> Result:
-    """Eq. (33) over the model's direction set with the fast search."""
+def fast(model: ContactModel, stop_below: float | None = None) -> Result:
+    """Eq. (33) over the model's direction set with the fast search.
+
+    ``stop_below``: stop as soon as some direction attains a value below it (a caller that only
+    needs to know the value lies below, such as an optimizer). The minimax returned is then an
+    upper bound on eq. (33) that is itself below ``stop_below``; a minimax at or above it is exact."""
     ps = PatternSearch(model)
     n = len(model.directions)
     eq_pattern = ps.equilibrium_pattern
@@ -37,8 +41,9 @@ def fast(model: ContactModel) -> Result:
     witness = {}  # direction -> its DirectionValue
     z, crit = INF, None
 
-    def settled():  # no remaining direction can lower the minimum
-        return z == -INF or (z <= value_slack(0.0) and eq_pattern is not None)
+    def settled():  # no remaining direction can lower the minimum (or the caller needs no more)
+        return z == -INF or (z <= value_slack(0.0) and eq_pattern is not None) or \
+            (stop_below is not None and z < stop_below)
 
     remaining = list(range(n))
     while remaining and not settled():
