@@ -11,6 +11,7 @@ on every worker, beside this package.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import uuid
 
@@ -115,5 +116,49 @@ def results(plan, tasks, scheduler, window: int | None = None):
                 client.cancel(list(pending))
             except Exception:  # the scheduler may already be gone; nothing is left to clean
                 pass
+        if owned:
+            client.close()
+
+
+@contextlib.contextmanager
+def worker_map(fn, shared, scheduler):
+    """A map over the workers of a Dask cluster for the whole ``with`` block: ``shared`` is sent
+    once to every worker, and ``run(items)`` yields ``(i, fn(shared, items[i]))`` in the order the
+    cluster finishes them (closing it cancels the tasks still queued). ``scheduler`` as for
+    :func:`results`; a client made here is closed at the end."""
+    distributed = _distributed()
+    client, owned = connect(scheduler)
+    token = uuid.uuid4().hex[:8]
+    calls = itertools.count()
+    try:
+        try:
+            client.wait_for_workers(1)
+            ref = client.scatter(shared, broadcast=True, hash=False)
+        except (OSError, TimeoutError) as exc:
+            raise ClusterError(f"the Dask scheduler stopped answering: {exc}") from None
+
+        def run(items):
+            call = next(calls)
+            futures = {client.submit(fn, ref, item, key=f"robustness-map-{token}-{call}-{i}", pure=False): i
+                       for i, item in enumerate(items)}
+            pending = set(futures)
+            try:
+                for fut in distributed.as_completed(list(futures), loop=client.loop):
+                    pending.discard(fut)
+                    try:
+                        value = fut.result()
+                    except (distributed.KilledWorker, distributed.CancelledError, OSError, TimeoutError) as exc:
+                        raise ClusterError(f"the Dask cluster lost the work: {type(exc).__name__}: {exc}") from None
+                    fut.release()
+                    yield futures[fut], value
+            finally:
+                if pending:
+                    try:
+                        client.cancel(list(pending))
+                    except Exception:  # the scheduler may already be gone; nothing is left to clean
+                        pass
+
+        yield run
+    finally:
         if owned:
             client.close()

@@ -7,6 +7,7 @@ in the grid.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import json
 import multiprocessing
@@ -61,6 +62,29 @@ def results(plan: Plan, tasks=None, jobs: int = 1):
     _ = plan.sweep_id  # computed once here, so that the workers receive it with the plan
     with multiprocessing.Pool(len(head), initializer=_init_worker, initargs=(plan,)) as pool:
         yield from pool.imap(_work, itertools.chain(head, tasks), chunksize=1)
+
+
+def _init_mapper(fn, shared):
+    _init_worker((fn, shared))
+
+
+def _apply(numbered):
+    fn, shared = _WORKER_PLAN
+    i, item = numbered
+    return i, fn(shared, item)
+
+
+@contextlib.contextmanager
+def worker_map(fn, shared, jobs: int = 1):
+    """A map over ``jobs`` processes kept for the whole ``with`` block, so that each keeps its
+    caches (the kinematics) from call to call, as a sweep's processes do: ``run(items)`` yields
+    ``(i, fn(shared, items[i]))`` as each finishes. ``shared`` is sent once to each process;
+    ``fn`` must be a module-level function. With ``jobs`` 1, in this process, in order."""
+    if jobs <= 1:
+        yield lambda items: ((i, fn(shared, item)) for i, item in enumerate(items))
+        return
+    with multiprocessing.Pool(jobs, initializer=_init_mapper, initargs=(fn, shared)) as pool:
+        yield lambda items: pool.imap_unordered(_apply, list(enumerate(items)), chunksize=1)
 
 
 # --------------------------------------------------------------------------------------------
