@@ -44,6 +44,7 @@ schemas: venv
 	$(BIN)/robustness schema scenario -o schemas/scenario.schema.json
 	$(BIN)/robustness schema result -o schemas/result.schema.json
 	$(BIN)/robustness schema check -o schemas/check.schema.json
+	$(BIN)/robustness schema optimize -o schemas/optimize.schema.json
 
 ## meshes: the mesh files of scenarios/meshes/, from scenarios/meshes/make_meshes.py
 meshes: venv

@@ -9,6 +9,7 @@ disturbance direction, and min over directions of max over patterns (eq. 33).
 """
 
 from .api import certify_minimum, evaluate, load_scenario, scenario_from_dict
+from .design import Optimum, optimize
 from .errors import InputError, OutputError
 from .lp import SolverError
 from .measure import Result
@@ -17,5 +18,5 @@ from .scenario import Scenario, with_overrides
 
 __version__ = "0.1.0"
 
-__all__ = ["evaluate", "certify_minimum", "load_scenario", "scenario_from_dict", "with_overrides", "Result",
-           "Scenario", "Certified", "InputError", "OutputError", "SolverError", "__version__"]
+__all__ = ["evaluate", "certify_minimum", "optimize", "load_scenario", "scenario_from_dict", "with_overrides",
+           "Result", "Scenario", "Certified", "Optimum", "InputError", "OutputError", "SolverError", "__version__"]

@@ -269,6 +269,108 @@ def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, cert
         sys.exit(1)
 
 
+# --------------------------------------------------------------------------------------------
+# optimize
+
+def whole_number(text, option: str):
+    """An option's whole number, or InputError naming the option (one line, exit status 2)."""
+    try:
+        return int(str(text).strip())
+    except ValueError:
+        raise InputError(f"{option} must be a whole number, got {text!r}") from None
+
+
+@main.command()
+@click.argument("scenario", type=click.Path())
+@click.option("--vary", "vary", multiple=True, metavar="PATH=LOW:HIGH",
+              help="A value to optimize by its dotted path, between LOW and HIGH (repeatable); a finger of "
+                   "fingers: also by fingers.NAME.face.t1 and .t2, its coordinates on the face it starts on.")
+@click.option("--objective", default="value", show_default=True, metavar="value|lower|upper",
+              help="value: the paper's value; lower: the certified lower bound of the minimum over every "
+                   "direction; upper: the attained minimum over every direction.")
+@click.option("--budget", default="400", show_default=True, metavar="N", help="At most N evaluations.")
+@click.option("--seed", default="0", show_default=True, metavar="S", help="The search's random seed.")
+@click.option("--method", type=click.Choice(METHODS), default=None, help="paper (default) or no-static-friction.")
+@click.option("--search", type=click.Choice(SEARCHES), default=None, help="fast (default) or exhaustive.")
+@set_option
+@click.option("-j", "--jobs", type=click.IntRange(min=0), default=1, show_default=True,
+              help="Processes (0: one per CPU); the result does not depend on it.")
+@click.option("--scheduler", metavar="ADDRESS", help="Evaluate on the workers of this Dask scheduler.")
+@click.option("-o", "--output", "out", metavar="PATH", help="Write the scenario with the best values (YAML).")
+@click.option("--history", "history_path", metavar="PATH", help="Write every evaluation as a CSV row.")
+@click.option("--json", "json_path", metavar="PATH", help="Write the result as JSON ('-' for standard output).")
+@click.option("--gap", type=float, default=None, metavar="FRACTION", help="The bracket's gap (0.01).")
+@click.option("--certify-budget", type=int, default=None, metavar="CELLS",
+              help="The bracket's most cells (20,000,000).")
+@click.option("--certify-seconds", type=float, default=None, metavar="S",
+              help="With --objective value: the most seconds of the bracket at the best point (60; 0: none).")
+@click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary.")
+def optimize(scenario, vary, objective, budget, seed, method, search, sets, jobs, scheduler, out, history_path,
+             json_path, gap, certify_budget, certify_seconds, quiet):
+    """Find the values of SCENARIO (finger places, forces, ...) where the robustness is highest."""
+    import os
+
+    from .batch import cluster
+    from .design import report
+    from .design import search as design_search
+    from .minimum import certify
+
+    files.check_outputs([("-o", out), ("--history", history_path), ("--json", json_path)], make_folders=True)
+    sc = api.load_scenario(scenario, overrides_from(sets, scenario))
+    try:
+        budget, seed = whole_number(budget, "--budget"), whole_number(seed, "--seed")
+        design_search.check_budget(budget)
+        design_search.check_seed(seed)
+        if scheduler is not None and jobs != 1:
+            raise InputError("--jobs and --scheduler: give one of them (the cluster's workers are the processes)")
+        gap = certify.DEFAULT_GAP if gap is None else gap
+        certify_budget = certify.DEFAULT_BUDGET if certify_budget is None else certify_budget
+        certify_seconds = design_search.REPORT_SECONDS if certify_seconds is None else certify_seconds
+        design_search.check_report_seconds(certify_seconds)
+        design_search.problem_of(sc, vary, objective, method, search, gap, certify_budget)  # before any work
+        client = cluster.connect(scheduler)[0] if scheduler is not None else None
+    except InputError as exc:
+        exc.file = exc.file or scenario
+        raise
+    except cluster.ClusterError as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(1)
+    bar = None
+    if not quiet and sys.stderr.isatty():
+        bar = click.progressbar(length=budget, label=sc.name, file=sys.stderr, show_pos=True,
+                                item_show_func=lambda best: best)
+        bar.__enter__()
+
+    def progress(done, total, best):
+        if bar is not None:
+            bar.update(done - bar.pos, None if best is None else f"best {report.objective_text(best)}")
+
+    where = "" if history_path is None else f"; the evaluations so far are in {history_path}"
+    try:
+        opt = design_search.optimize(sc, vary, objective, budget, seed, method, search, jobs or os.cpu_count() or 1,
+                                     client, history_path, progress, gap, certify_budget, certify_seconds)
+    except InputError as exc:
+        exc.file = exc.file or scenario
+        raise
+    except KeyboardInterrupt:
+        click.echo(f"interrupted{where}", err=True)
+        sys.exit(130)
+    except cluster.ClusterError as exc:
+        click.echo(f"error: {exc}{where}", err=True)
+        sys.exit(1)
+    finally:
+        if bar is not None:
+            bar.__exit__(None, None, None)
+        if client is not None:
+            client.close()
+    if out is not None:
+        files.write_text(out, report.best_yaml(opt, out), option="-o", make_folders=True)
+    if json_path is not None:
+        output.write_text(json_path, output.dumps(report.to_json(opt)))
+    if not quiet:
+        print_out(report.summary(opt), err=files.is_stdout(json_path) or files.is_stdout(out))
+
+
 @main.command()
 @click.argument("shards", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @click.option("-o", "--output", "out", default="-", metavar="PATH", show_default=True, help="The merged CSV.")
@@ -291,13 +393,22 @@ def merge(shards, out, partial):
 @click.option("--label", "labels", multiple=True, metavar="TEXT",
               help="A name for each SWEEP.csv's lines, in order (repeatable; default the file names).")
 def plot(csv_paths, out, x, title, labels):
-    """Draw robustness against the swept parameter, one line per file and method."""
+    """Draw robustness against the swept parameter, one line per file and method (or, for the history
+    of robustness optimize, its convergence and sampled landscape)."""
     from pathlib import Path
 
     from . import plotting
+    from .design import figures, history
 
     out = out or str(Path(csv_paths[0]).with_suffix(".png"))
     files.check_outputs([("-o", out)], make_folders=True)
+    if any(history.is_history(p) for p in csv_paths):  # an optimize history: convergence and landscape
+        if len(csv_paths) > 1:
+            raise InputError("an optimize history is drawn alone: give one file", csv_paths[0])
+        info = figures.plot_history(csv_paths[0], out, x, title)
+        click.echo(f"{info['evaluations']} evaluations of {', '.join(info['paths'])}"
+                   + (", with the sampled landscape" if info["landscape"] else "") + f" -> {out}", err=True)
+        return
     info = plotting.plot(list(csv_paths), out, x, title, labels=labels)
     click.echo(f"{info['series']} line{'s' if info['series'] != 1 else ''} against {info['x']}"
                + (f", {info['unbounded']} unbounded points at the top" if info["unbounded"] else "")
@@ -326,10 +437,10 @@ def check(scenarios, json_path, junit_path, quiet):
 
 
 @main.command()
-@click.argument("name", type=click.Choice(["scenario", "result", "check"]))
+@click.argument("name", type=click.Choice(["scenario", "result", "check", "optimize"]))
 @click.option("-o", "--output", "out", default="-", metavar="PATH", show_default=True, help="Where to write it.")
 def schema(name, out):
-    """Print the JSON Schema (draft 2020-12) of scenario files, of run --json or of check --json."""
+    """Print the JSON Schema (draft 2020-12) of scenario files, of run --json, check --json or optimize --json."""
     from . import schemas
 
     files.check_outputs([("-o", out)])

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 from . import output
 from .batch import check
+from .design import objective as design_objective
+from .design import report as design_report
 from .minimum import certify
 from .scenario import METHODS, SCENARIO, SEARCHES, SETTINGS, STATUSES, spec
 
@@ -188,6 +190,51 @@ CHECK_KEYS = {
 }
 
 
+#: one evaluation of optimize --json's history (design/report.py)
+OPTIMIZE_EVALUATION = obj({
+    "evaluation": Key(INTEGER, about="numbered from 0 in the order the search asked for them"),
+    "values": Key({"type": "object", "additionalProperties": NUMBER}, about="each varied path's value"),
+    "objective": Key(nullable(VALUE), about="the value maximised; null without an equilibrium or a valid point"),
+    "exact": Key(BOOLEAN, about="false: the evaluation stopped below the best, objective is an upper bound"),
+    "status": Key({"enum": list(design_objective.STATUSES)}),
+    "value": Key(nullable(VALUE), about="the paper's value (eq. 33) there, when computed"),
+    "lower": Key(nullable(VALUE), about="the bracket's proven lower bound, for the lower and upper objectives"),
+    "upper": Key(nullable(VALUE), about="the bracket's attained upper bound"),
+    "certified": Key(nullable({"enum": list(certify.STATUSES)}), about="the bracket's status"),
+    "lp_solves": Key(INTEGER),
+    "seconds": Key(NUMBER),
+    "note": Key(TEXT, about="why a point was refused, or stopped early"),
+}, "one evaluation of the search")
+
+#: optimize --json, format robustness-cli/optimize-1: one entry per key
+OPTIMIZE_KEYS = {
+    "format": Key({"const": design_report.FORMAT}),
+    "scenario": Key(obj({"name": TEXT, "path": nullable(TEXT), "sha256": TEXT, "overrides": {"type": "object"}})),
+    "objective": Key({"enum": list(design_objective.OBJECTIVES)}),
+    "method": Key({"enum": list(METHODS)}),
+    "search": Key({"enum": list(SEARCHES)}),
+    "variables": Key({"type": "array", "items": obj({
+        "path": TEXT, "low": NUMBER, "high": NUMBER, "start": nullable(NUMBER),
+        "face": Key(nullable(obj({"finger": TEXT, "face": INTEGER, "origin": VECTOR, "t1": VECTOR, "t2": VECTOR,
+                                  "start": VECTOR})),
+                    about="for fingers.NAME.face.t1 and .t2: the face the finger starts on, object frame")})}),
+    "best": Key(obj({
+        "values": Key({"type": "object", "additionalProperties": NUMBER}, about="each varied path's best value"),
+        "objective": Key(nullable(VALUE), about="the objective there"),
+        "evaluation": Key(INTEGER),
+        "status": Key({"enum": list(design_objective.STATUSES)}),
+        "overrides": Key({"type": "object"}, about="what the values set in the scenario (--set paths)"),
+        "result": Key(nullable(obj(RESULT_KEYS)), about="the full result there, as run --json writes it, with "
+                                                         "its certified bracket (null when every point was refused)"),
+    })),
+    "evaluations": Key(INTEGER), "generations": Key(INTEGER), "budget": Key(INTEGER), "seed": Key(INTEGER),
+    "seconds": Key(NUMBER),
+    "stopped": Key({"enum": list(design_report.STOPPED)}, about="why the search ended"),
+    "early_stops": Key(INTEGER, about="evaluations that stopped below the best"),
+    "history": Key({"type": "array", "items": OPTIMIZE_EVALUATION}),
+}
+
+
 def result_schema() -> dict:
     return {"$schema": DRAFT, "title": f"robustness run --json ({output.FORMAT})", **obj(RESULT_KEYS)}
 
@@ -196,9 +243,13 @@ def check_schema() -> dict:
     return {"$schema": DRAFT, "title": f"robustness check --json ({check.FORMAT})", **obj(CHECK_KEYS)}
 
 
-SCHEMAS = {"scenario": scenario_schema, "result": result_schema, "check": check_schema}
+def optimize_schema() -> dict:
+    return {"$schema": DRAFT, "title": f"robustness optimize --json ({design_report.FORMAT})", **obj(OPTIMIZE_KEYS)}
+
+
+SCHEMAS = {"scenario": scenario_schema, "result": result_schema, "check": check_schema, "optimize": optimize_schema}
 
 
 def text(name: str) -> str:
-    """The schema ``name`` (scenario, result or check) as JSON text, as schemas/ holds it."""
+    """The schema ``name`` (scenario, result, check or optimize) as JSON text, as schemas/ holds it."""
     return json.dumps(SCHEMAS[name](), indent=2) + "\n"

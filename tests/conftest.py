@@ -256,7 +256,7 @@ def require_extra(module: str, extra: str):
 # every JSON output of a command is checked against its JSON Schema (robustness_cli/schemas.py)
 
 #: the schema of each command's --json output
-OUTPUT_SCHEMAS = {"run": "result", "check": "check"}
+OUTPUT_SCHEMAS = {"run": "result", "check": "check", "optimize": "optimize"}
 _VALIDATORS: dict = {}
 #: (command, schema) of every output checked so far in this process: tests can see the check ran
 SCHEMA_CHECKED: list = []
