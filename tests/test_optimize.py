@@ -43,7 +43,8 @@ FORCE = "contacts.finger-force.normal_force=0:40"
     (["--vary", "object.mass=0:2"], "outside the key's limits: object.mass must be above 0"),
     (["--vary", "contacts.finger-force.position.2=-1e60:1"], "outside the key's limits: a length is at most 1e+50"),
     (["--vary", "contacts.finger-position.normal_force=0:5"], "--vary: at the first point "
-                                                              "(contacts.finger-position.normal_force=2.5)"),
+                                                              "(contacts.finger-position.normal_force=2.5), and at "
+                                                              "the ranges' ends: only a finger in force mode"),
     (["--vary", "friction=0:1", "--vary", "friction=0:2"], "friction is varied twice"),
     (["--vary", "friction=0:1", "--budget", "0"], "--budget must be a whole number of evaluations from 1"),
     (["--vary", "friction=0:1", "--budget", "ten"], "--budget must be a whole number, got 'ten'"),
@@ -236,6 +237,41 @@ def test_budget_1_evaluates_the_scenario_itself_and_brackets_it():
     assert doc["best"]["objective"] == pytest.approx(0.882, abs=1e-3)
     certified = doc["best"]["result"]["certified"]  # the bracket at the best point
     assert certified["target_gap"] == 0.05 and certified["lower"] <= certified["upper"] <= 0.8821
+
+
+def test_an_interrupted_search_leaves_the_evaluations_so_far_in_the_history(tmp_path):
+    from robustness_cli.design import history
+
+    def interrupt(done, total, best):
+        if done == 5:
+            raise KeyboardInterrupt
+
+    out = tmp_path / "h.csv"
+    with pytest.raises(KeyboardInterrupt):
+        robustness_cli.optimize(load_paper("tumbling"), [FORCE], budget=20, history=out, progress=interrupt)
+    paths, rows = history.read(out)
+    assert paths == ["contacts.finger-force.normal_force"] and [r["evaluation"] for r in rows] == list(range(5))
+
+
+def test_a_range_whose_first_point_is_refused_starts_where_the_scenario_accepts_one():
+    sc = robustness_cli.load_scenario(GEOMETRY / "tumbling.yaml")
+    opt = robustness_cli.optimize(sc, ["fingers.finger-force.position.2=0.9:1.5"], budget=6, certify_seconds=0)
+    assert opt.history[0].status == "invalid" and "off the object's surface" in opt.history[0].note  # at 1.2
+    assert opt.best.status == "ok" and opt.best.values[0] <= 1.0
+    with pytest.raises(InputError, match=r"--vary: at the first point \(fingers.finger-force.position.2=1.25\), "
+                                         r"and at the ranges' ends: the point \(-0.5, 0, 1.25\) is 0.25 off"):
+        robustness_cli.optimize(sc, ["fingers.finger-force.position.2=1.01:1.49"], budget=5)
+
+
+def test_the_summary_of_a_search_where_every_point_was_refused():
+    from robustness_cli.design import report
+
+    opt = robustness_cli.optimize(load_paper("tumbling"), [FORCE], budget=1, certify_seconds=0)
+    refused = dataclasses.replace(opt.best, status="invalid", objective=None, note="refused")
+    opt = dataclasses.replace(opt, best=refused, history=(refused,), result=None, certified=None, scenario=None)
+    text = report.summary(opt)
+    assert "objective   none (the scenario refuses every point tried)" in text and "at the best point" not in text
+    assert strict_json(robustness_cli.output.dumps(report.to_json(opt)))["best"]["result"] is None
 
 
 def test_the_api_is_exported():

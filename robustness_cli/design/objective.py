@@ -159,8 +159,8 @@ def evaluate_point(problem: Problem, item) -> Outcome:
     try:
         sc = scenario_at(problem, values)
         model = contact_model.build(sc)
-        relaxed = Relaxed(model)
-        if not relaxed.held():  # no pattern can hold it: no need for the patterns
+        relaxed = Relaxed(model) if problem.early_stop else None
+        if relaxed is not None and not relaxed.held():  # no pattern can hold it: no need for the patterns
             return Outcome(index, values, "no-equilibrium", None, lp_solves=1, seconds=time.perf_counter() - t0,
                            note=HELD_BY_NONE)
         for k, i in enumerate(problem.screen if cut is not None else ()):

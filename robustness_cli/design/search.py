@@ -87,8 +87,8 @@ def check_report_seconds(seconds) -> None:
 
 def problem_of(scenario, vary, objective="value", method=None, search=None, gap=0.01,
                certify_budget=20_000_000, early_stop=True) -> objective_mod.Problem:
-    """The problem, checked: the variables, the objective, and the first point, which must be
-    one the scenario accepts (a wrong path or a value the key never takes fails here, at once)."""
+    """The problem, checked: the variables, the objective, and a point the scenario accepts: the
+    first point or a corner of the ranges (a path that no value makes valid fails here, at once)."""
     method = method or scenario.settings.method
     search = search or scenario.settings.search
     objective_mod.check_objective(objective, method, search)
@@ -99,15 +99,28 @@ def problem_of(scenario, vary, objective="value", method=None, search=None, gap=
     problem = objective_mod.Problem(scenario, variables_mod.resolve(scenario, vary), objective, method, search,
                                     gap, certify_budget, early_stop)
     first = [v.first for v in problem.variables]
-    try:
-        at_first = objective_mod.scenario_at(problem, first)
-    except InputError as exc:
+    at_first = refused = None
+    for x in [first, *_corners(problem.variables)]:  # the first point the scenario accepts
+        try:
+            at_first = objective_mod.scenario_at(problem, x)
+            break
+        except InputError as exc:
+            refused = refused or exc
+    if at_first is None:  # a path no value of the ranges makes valid (normal_force of a position finger ...)
         at = ", ".join(f"{p}={x:g}" for p, x in zip(problem.paths, first, strict=True))
-        raise InputError(f"--vary: at the first point ({at}): {exc.message}", exc.file or scenario.path, exc.key,
-                         exc.line) from None
+        raise InputError(f"--vary: at the first point ({at}), and at the ranges' ends: {refused.message}",
+                         refused.file or scenario.path, refused.key, refused.line) from None
     if early_stop:
         problem = dataclasses.replace(problem, screen=objective_mod.screen_directions(at_first))
     return problem
+
+
+def _corners(variables, most: int = 8) -> list:
+    """The first ``most`` corners of the ranges' box (every end of a single range)."""
+    out = []
+    for k in range(min(2 ** len(variables), most)):
+        out.append([v.high if k >> j & 1 else v.low for j, v in enumerate(variables)])
+    return out
 
 
 class _Search:
