@@ -96,7 +96,7 @@ FLATS = "test_kinematics.py::test_flats_find_the_maximal_patterns_of_the_search"
 NEVER_EXCEED = "test_friction_models.py::test_refined_models_never_exceed_the_earlier_measure"
 DASK = ("test_a_cluster_sweep_writes_the_values_of_jobs_1", "test_a_client_stopped_midway",
         "test_a_killed_command_line_client", "test_cli_sweep_on_the_cluster", "test_the_api_takes_a_scheduler",
-        "test_a_cluster_sweep_into_a_symlink")
+        "test_a_cluster_sweep_into_a_symlink", "test_the_optimizer_on_the_cluster_makes_the_search_of_jobs_1_and_2")
 HEAVY = {
     "exhaustive, sliding_sectors 6": [f"{MODELS}[settings1]"],  # 45 s, nearly all the uncached enumeration
     "a Dask cluster": [f"test_sweep_dask.py::{t}" for t in DASK],  # 45 s: one LocalCluster, two workers
@@ -130,6 +130,9 @@ HEAVY = {
                                    "test_search.py::test_fast_needs_a_tenth_of_the_lps_or_less[push-stationary",
                                    "test_paper.py::test_fast_equals_exhaustive_on_pushing[push-stationary]"],  # 1 s
     "the command line's exhaustive search": ["test_cli.py::test_json_and_csv_files"],
+    "optimize: the tumbling heights, 400 evaluations and the grid":  # 20 s
+        ["test_optimize.py::test_tumbling_heights_reach_the_grids_best_in_400_evaluations"],
+    "optimize: push-two-fingers, the lower bound": ["test_optimize.py::test_push_two_fingers_lower_is_within"],  # 15 s
 }
 
 

@@ -218,3 +218,24 @@ def test_a_cluster_sweep_into_a_symlink_resumes_and_rewrites_its_target_in_grid_
     assert rows == list(range(42))
     assert sorted(os.listdir(tmp_path)) == ["d", "rows.csv", "rows.jsonl"]
     assert sorted(os.listdir(tmp_path / "d")) == ["real.csv", "real.jsonl"]  # no temporary file left
+
+
+@pytest.mark.slow  # the module's two-worker cluster
+def test_the_optimizer_on_the_cluster_makes_the_search_of_jobs_1_and_2(client, tmp_path):
+    import robustness_cli
+
+    sc = load_paper("tumbling")
+    vary = ["contacts.finger-force.position.2=-0.9:0.9", "contacts.finger-position.position.2=-0.9:0.9"]
+    runs = [robustness_cli.optimize(sc, vary, budget=48, seed=7, certify_seconds=0, **where)
+            for where in ({"jobs": 1}, {"jobs": 2}, {"scheduler": client})]
+
+    def search(opt):  # everything but the timings
+        return [(o.index, o.values, o.status, o.objective, o.exact, o.value, o.lp_solves, o.note) for o in opt.history]
+    assert search(runs[0]) == search(runs[1]) == search(runs[2])
+    assert len({(o.best.index, o.best.values, o.best.objective) for o in runs}) == 1
+    out = tmp_path / "o.json"
+    res = invoke("optimize", PAPER / "tumbling.yaml", "--vary", vary[0], "--vary", vary[1], "--budget", "48",
+                 "--seed", "7", "--certify-seconds", "0", "--scheduler", client.scheduler.address, "--json", out, "-q")
+    assert res.returncode == 0, res.stderr
+    doc = strict_json(out.read_text())
+    assert doc["best"]["values"] == dict(zip([v.split("=")[0] for v in vary], runs[0].best.values, strict=True))
