@@ -25,6 +25,7 @@ ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
 import certify_bench  # noqa: E402
+import optimize_bench  # noqa: E402
 from scaling import LAYOUTS, box_scenario  # noqa: E402
 
 from robustness_cli import contact_model, kinematics, measure, scenario  # noqa: E402
@@ -305,6 +306,9 @@ def main():
           f"the bracket of `--certify` at the default gap of 1%, each run limited to {limit:g} s; the gap reached "
           "after 5, 20 and 60 s is read from the run's trace (benchmarks/certify_bench.py).", "",
           *table(certify_bench.HEADER, certify_bench.rows(limit))])
+
+    # 6. robustness optimize against grid sweeps, and what stopping early gains
+    show(optimize_bench.section(jobs=2))
 
     Path(args.out).write_text("\n".join(report) + "\n")
     print(f"written to {args.out}")
