@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: venv demo test test-fast lint bench check schemas meshes figures figures-refined clean
+.PHONY: venv demo test test-fast lint bench check schemas meshes figures figures-refined figures-optimize clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -72,6 +72,14 @@ figures-refined: venv
 		--set settings.friction_model=refined --jobs $(JOBS) -o docs/fig9-tumbling-refined.csv
 	$(BIN)/robustness plot docs/fig9-tumbling.csv docs/fig9-tumbling-refined.csv --label paper --label refined \
 		-o docs/fig9-tumbling-models.png --title "Tumbling a cuboid: the paper's friction model and the refined one"
+
+## figures-optimize: the README's worked example, robustness optimize on the tumbling's two finger heights:
+## its history and its picture (convergence and sampled landscape) in docs/
+figures-optimize: venv
+	$(BIN)/robustness optimize scenarios/paper/tumbling.yaml --vary contacts.finger-force.position.2=-0.9:0.9 \
+		--vary contacts.finger-position.position.2=-0.9:0.9 --jobs $(JOBS) --history docs/optimize-tumbling.csv
+	$(BIN)/robustness plot docs/optimize-tumbling.csv -o docs/optimize-tumbling.png \
+		--title "robustness optimize: tumbling at 20 degrees, the two finger heights"
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache
