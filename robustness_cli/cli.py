@@ -327,6 +327,8 @@ def optimize(scenario, vary, objective, budget, seed, method, search, sets, jobs
         certify_budget = certify.DEFAULT_BUDGET if certify_budget is None else certify_budget
         certify_seconds = design_search.REPORT_SECONDS if certify_seconds is None else certify_seconds
         design_search.check_report_seconds(certify_seconds)
+        if history_path is not None and files.is_stdout(history_path):
+            raise InputError("--history needs a file, not standard output")
         design_search.problem_of(sc, vary, objective, method, search, gap, certify_budget)  # before any work
         client = cluster.connect(scheduler)[0] if scheduler is not None else None
     except InputError as exc:

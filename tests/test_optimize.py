@@ -53,6 +53,7 @@ FORCE = "contacts.finger-force.normal_force=0:40"
     (["--vary", "friction=0:1", "--objective", "lower", "--gap", "2"], "--gap must be a number between 0 and 1"),
     (["--vary", "friction=0:1", "--certify-seconds", "-1"], "--certify-seconds must be a number of seconds"),
     (["--vary", "friction=0:1", "--jobs", "2", "--scheduler", "tcp://127.0.0.1:1"], "--jobs and --scheduler"),
+    (["--vary", "friction=0:1", "--history", "-"], "--history needs a file, not standard output"),
     ([], "--vary: give at least one PATH=LOW:HIGH"),
 ])
 def test_bad_input_is_one_line_naming_the_option(args, needle):

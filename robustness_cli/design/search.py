@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import api
+from .. import api, files
 from ..errors import InputError
 from ..lp import SolverError
 from ..tolerances import beats
@@ -212,6 +212,8 @@ def optimize(scenario, vary, objective: str = "value", budget: int = DEFAULT_BUD
         raise InputError(f"--jobs must be at least 1, got {jobs!r}")
     if scheduler is not None and jobs != 1:
         raise InputError("--jobs and --scheduler: give one of them (the cluster's workers are the processes)")
+    if history is not None and files.is_stdout(history):
+        raise InputError("--history needs a file, not standard output")
     problem = problem_of(scenario, vary, objective, method, search, gap, certify_budget, early_stop)
     if scheduler is not None:
         from ..batch import cluster
