@@ -19,8 +19,7 @@ from . import objective as objective_mod
 from . import variables as variables_mod
 
 FORMAT = "robustness-cli/optimize-1"
-STOPPED = {"budget": "the budget is spent", "converged": "the population converged",
-           "unbounded": "a point is unbounded: nothing is higher"}
+STOPPED = {"budget": "the budget is spent", "unbounded": "a point is unbounded: nothing is higher"}
 
 
 def _value(v) -> str:

@@ -12,9 +12,10 @@ so a seed gives the same evaluations, values and best whatever runs them.
 
 The first evaluation is the scenario's own point (each value where it lies in its range, else
 the centre), alone, so that the first generation can stop early below it. The search ends after
-``budget`` evaluations, when the population has converged (scipy's test on the spread of its
-values), or at once when a point is unbounded. The best point is then evaluated once more in full,
-with the bracket of ``--certify``, for the report.
+``budget`` evaluations, or at once when a point is unbounded (scipy's test of convergence, on
+the spread of the population's values, is off: a population whose points are all refused or
+without equilibrium would pass it at once; a point met again is not evaluated again). The best
+point is then evaluated once more in full, with the bracket of ``--certify``, for the report.
 """
 
 from __future__ import annotations
@@ -58,7 +59,7 @@ class Optimum:
     seconds: float
     seed: int
     budget: int
-    stopped: str  # "budget", "converged" or "unbounded"
+    stopped: str  # "budget" or "unbounded"
     history: tuple  # every objective.Outcome, in evaluation order
     early_stops: int  # evaluations that stopped below the best
 
@@ -129,6 +130,7 @@ class _Search:
     def __init__(self, problem, run, writer, progress, budget):
         self.problem, self.run, self.writer, self.progress, self.budget = problem, run, writer, progress, budget
         self.first = [v.first for v in problem.variables]
+        self.seen = {}  # values -> the first outcome there
         self.outcomes = []
         self.best = None
         self.generation = 0
@@ -141,15 +143,28 @@ class _Search:
         start = len(self.outcomes)
         items = [(start + i, tuple(float(v) for v in x), stop_below) for i, x in enumerate(xs)]
         got = [None] * len(items)
-        for i, outcome in self.run(items):
-            got[i] = outcome
-            if self.writer is not None:
-                self.writer.add(outcome, self.generation, self.problem.objective, self.problem.scenario.name)
-            if self.progress is not None:
-                self.progress(start + sum(g is not None for g in got), self.budget, self._best_of(got))
+        todo = []
+        for i, item in enumerate(items):  # a point met before (a collapsed population): its outcome again
+            earlier = self.seen.get(item[1])
+            if earlier is None:
+                todo.append(i)
+            else:
+                got[i] = dataclasses.replace(earlier, index=item[0], seconds=0.0,
+                                             note=f"the point of evaluation {earlier.index}")
+                self._record(got, start, got[i])
+        for k, outcome in self.run([items[i] for i in todo]):
+            got[todo[k]] = outcome
+            self.seen.setdefault(outcome.values, outcome)
+            self._record(got, start, outcome)
         self.outcomes.extend(got)
         self.best = self._best_of(got)
         return got
+
+    def _record(self, got, start, outcome):
+        if self.writer is not None:
+            self.writer.add(outcome, self.generation, self.problem.objective, self.problem.scenario.name)
+        if self.progress is not None:
+            self.progress(start + sum(g is not None for g in got), self.budget, self._best_of(got))
 
     def _best_of(self, got):
         best = self.best
@@ -253,13 +268,13 @@ def _evolve(problem, search_, budget, seed) -> str:
     def not_called(x):  # the map above evaluates every point; scipy never calls this itself
         raise AssertionError("differential_evolution evaluated a point outside its map")
 
-    res = _differential_evolution()(
-        not_called, bounds, strategy="best1bin", maxiter=budget, popsize=POPULATION, tol=0.0, atol=0.0,
+    _differential_evolution()(
+        not_called, bounds, strategy="best1bin", maxiter=budget, popsize=POPULATION, tol=0.0, atol=-1.0,
         mutation=MUTATION, recombination=RECOMBINATION, polish=False, init="latinhypercube",
         updating="deferred", workers=search_, x0=x0, callback=stop, **_de_rng(seed))
     if unbounded():
         return "unbounded"
-    return "budget" if search_.spent or not res.success else "converged"
+    return "budget"
 
 
 def _full(problem, best, seconds):
