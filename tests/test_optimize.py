@@ -141,7 +141,7 @@ def test_an_evaluation_below_the_best_stops_early_and_one_above_is_exact():
     # the screen: the whole friction cones along one of its directions already lie below the best
     screened = objective.evaluate_point(problem, (1, (0.3, 0.3), full.objective + 3.0))
     assert full.exact and not screened.exact and screened.status == "below"
-    assert full.objective <= screened.objective < full.objective + 3.0 and screened.lp_solves <= 2 + objective.SCREEN
+    assert full.objective <= screened.objective < full.objective + 3.0 and screened.lp_solves <= 1 + objective.SCREEN
     # without the screen, the fast search stops at the first direction below the best
     bare = dataclasses.replace(problem, screen=())
     cut = objective.evaluate_point(bare, (1, (0.3, 0.3), full.objective + 1.0))

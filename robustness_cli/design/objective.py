@@ -163,10 +163,11 @@ def evaluate_point(problem: Problem, item) -> Outcome:
         if relaxed is not None and not relaxed.held():  # no pattern can hold it: no need for the patterns
             return Outcome(index, values, "no-equilibrium", None, lp_solves=1, seconds=time.perf_counter() - t0,
                            note=HELD_BY_NONE)
-        for k, i in enumerate(problem.screen if cut is not None else ()):
+        for i in problem.screen if cut is not None else ():
             bound = relaxed.along(i, cut)
             if bound < cut:  # the point lies below the best along direction i, whatever the patterns
-                return Outcome(index, values, "below", bound, False, lp_solves=2 + k, seconds=time.perf_counter() - t0,
+                return Outcome(index, values, "below", bound, False, lp_solves=relaxed.lp.solves,
+                               seconds=time.perf_counter() - t0,
                                note=f"below the best along direction {i}, even with whole friction cones")
         res = measure.evaluate(model, problem.method, problem.search, stop_below=cut)
     except InputError as exc:  # refused by the scenario (or too large a problem there)
@@ -174,7 +175,7 @@ def evaluate_point(problem: Problem, item) -> Outcome:
     except SolverError as exc:
         return Outcome(index, values, "error", None, seconds=time.perf_counter() - t0, note=str(exc))
     value = res.minimax
-    lps = int(res.counts.get("lp_solves", 0))
+    lps = int(res.counts.get("lp_solves", 0)) + (relaxed.lp.solves if relaxed is not None else 0)
     below = cut is not None and value < cut
     if res.status == "no-equilibrium":
         return Outcome(index, values, res.status, None, lp_solves=lps, seconds=time.perf_counter() - t0,

@@ -66,14 +66,11 @@ def summary(opt) -> str:
     return text
 
 
-def outcome_json(paths, o: objective_mod.Outcome, generation=None) -> dict:
-    doc = {"evaluation": o.index, "values": dict(zip(paths, o.values, strict=True)),
-           "objective": output.number(o.objective), "exact": o.exact, "status": o.status,
-           "value": output.number(o.value), "lower": output.number(o.lower), "upper": output.number(o.upper),
-           "certified": o.certified, "lp_solves": o.lp_solves, "seconds": round(o.seconds, 6), "note": o.note}
-    if generation is not None:
-        doc["generation"] = generation
-    return doc
+def outcome_json(paths, o: objective_mod.Outcome) -> dict:
+    return {"evaluation": o.index, "values": dict(zip(paths, o.values, strict=True)),
+            "objective": output.number(o.objective), "exact": o.exact, "status": o.status,
+            "value": output.number(o.value), "lower": output.number(o.lower), "upper": output.number(o.upper),
+            "certified": o.certified, "lp_solves": o.lp_solves, "seconds": round(o.seconds, 6), "note": o.note}
 
 
 def variable_json(var) -> dict:
