@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: venv demo test test-fast lint bench check schemas meshes figures figures-refined validate clean
+.PHONY: venv demo test test-fast lint bench check schemas meshes figures figures-refined figures-optimize validate clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -45,6 +45,7 @@ schemas: venv
 	$(BIN)/robustness schema result -o schemas/result.schema.json
 	$(BIN)/robustness schema check -o schemas/check.schema.json
 	$(BIN)/robustness schema simulate -o schemas/simulate.schema.json
+	$(BIN)/robustness schema optimize -o schemas/optimize.schema.json
 
 ## meshes: the mesh files of scenarios/meshes/, from scenarios/meshes/make_meshes.py
 meshes: venv
@@ -78,6 +79,14 @@ figures-refined: venv
 ## MuJoCo, predicted against simulated, into docs/validation.md (robustness simulate, the sim extra)
 validate: venv
 	$(BIN)/python -m robustness_cli.simulate.validate docs/validation.md
+
+## figures-optimize: the README's worked example, robustness optimize on the tumbling's two finger heights:
+## its history and its picture (convergence and sampled landscape) in docs/
+figures-optimize: venv
+	$(BIN)/robustness optimize scenarios/paper/tumbling.yaml --vary contacts.finger-force.position.2=-0.9:0.9 \
+		--vary contacts.finger-position.position.2=-0.9:0.9 --jobs $(JOBS) --history docs/optimize-tumbling.csv
+	$(BIN)/robustness plot docs/optimize-tumbling.csv -o docs/optimize-tumbling.png \
+		--title "robustness optimize: tumbling at 20 degrees, the two finger heights"
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache
