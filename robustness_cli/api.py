@@ -31,9 +31,10 @@ def evaluate(scenario: Scenario, method: str | None = None, search: str | None =
 
 
 def certify_minimum(result: measure.Result, gap: float = 0.01, budget: int = 20_000_000,
-                    max_seconds: float | None = None):
+                    max_seconds: float | None = None, memory: float = 2048):
     """The minimum over every unit direction of the measure ``result`` was computed with, between
-    a proven lower and an attained upper bound (certify.Certified); ``result`` is unchanged."""
+    a proven lower and an attained upper bound (certify.Certified); ``result`` is unchanged.
+    ``memory`` (MB) bounds the bracket's tables: reaching it stops with status ``budget``."""
     from .minimum import certify
 
-    return certify.certify(result, gap, budget, max_seconds)
+    return certify.certify(result, gap, budget, max_seconds, memory)

@@ -65,6 +65,20 @@ def certify_options(on: bool, gap, budget):
     return gap, budget
 
 
+def memory_option(on: bool, memory):
+    """The memory budget of --certify in MB, the default filled in; InputError when
+    --certify-memory comes without --certify or is out of range."""
+    from .minimum import certify
+
+    if not on:
+        if memory is not None:
+            raise InputError("--certify-memory is an option of --certify")
+        return certify.DEFAULT_MEMORY
+    memory = certify.DEFAULT_MEMORY if memory is None else memory
+    certify.check_options(memory=memory)
+    return memory
+
+
 class _Group(click.Group):
     """Reports bad input in one line with exit status 2, solver failures and outputs that could
     not be written with status 1. A broken pipe on standard output (``| head``) ends quietly, 0."""
@@ -131,8 +145,11 @@ set_option = click.option("--set", "sets", multiple=True, metavar="PATH=VALUE",
               help="With --certify: stop when (upper - lower) / upper is at most this (default 0.01).")
 @click.option("--certify-budget", type=int, default=None, metavar="CELLS",
               help="With --certify: the most spherical cells it may examine (default 20,000,000).")
+@click.option("--certify-memory", type=float, default=None, metavar="MB",
+              help="With --certify: the most memory its tables may take (default 2048 MB); reaching it stops "
+                   "with status budget and a valid bracket.")
 def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, angles, refine_on,
-        refine_budget, certify_on, gap, certify_budget):
+        refine_budget, certify_on, gap, certify_budget, certify_memory):
     """Evaluate one SCENARIO file."""
     from . import sensitivity
     from .minimum import certify, refine
@@ -142,6 +159,7 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
         angles = sensitivity.parse_angles(angles) if angles is not None else None
         refine.check_options(refine_budget)
         bracket_options = certify_options(certify_on, gap, certify_budget)
+        memory = memory_option(certify_on, certify_memory)
     except InputError as exc:
         exc.file = scenario
         raise
@@ -152,7 +170,7 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
     check = sensitivity.unbounded_check(sc, result)
     sens = sensitivity.basis_sensitivity(sc, angles, method, search, known=result) if angles else None
     refined = refine.refine(result, refine_budget) if refine_on else None
-    bracket = certify.certify(result, *bracket_options) if bracket_options else None
+    bracket = certify.certify(result, *bracket_options, memory=memory) if bracket_options else None
     to_stdout = files.is_stdout(json_path) or files.is_stdout(csv_path)
     if json_path is not None:
         doc = output.to_json(result, sc)

@@ -62,6 +62,9 @@ MAX_GRID_POINTS = 1_000_000
 #: Angles of run --basis-sensitivity.
 MAX_BASIS_ANGLES = 100
 
+#: run --certify-memory: megabytes the bracket's tables may take, at least and at most.
+CERTIFY_MEMORY_MB = (16, 1 << 20)
+
 # --------------------------------------------------------------------------------------------
 # magnitudes
 

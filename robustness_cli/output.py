@@ -247,6 +247,8 @@ def certified_json(c) -> dict:
         "patterns": c.patterns,
         "lp_solves": c.lp_solves,
         "seconds": round(c.seconds, 6),
+        "memory_budget": c.memory,
+        "peak_memory": round(c.peak_memory, 3),
     }
 
 

@@ -128,6 +128,8 @@ CERTIFIED = obj({
     "patterns": Key(INTEGER, about="patterns whose facets entered the lower bound"),
     "lp_solves": Key(INTEGER),
     "seconds": Key(NUMBER),
+    "memory_budget": Key(NUMBER, about="--certify-memory, in MB"),
+    "peak_memory": Key(NUMBER, about="MB the bracket's tables took at most"),
 }, "--certify: the minimum over every direction, between a proven lower and an attained upper bound")
 
 UNBOUNDED_CHECK = obj({

@@ -155,6 +155,17 @@ def test_a_small_budget_stops_with_a_valid_bracket():
     assert c.cells >= 2000
 
 
+def test_a_memory_budget_stops_with_a_valid_bracket():
+    """The bracket's tables are bounded: reaching the budget stops with status budget, a valid
+    bracket and a note that says so (here 1 MB, below what the option accepts)."""
+    res = paper_result("corner", None, None, (("friction", 0.9),))
+    c = certify.Bracket(res, 0.01, certify.DEFAULT_BUDGET, None, 1).run()
+    assert c.status == "budget" and "memory budget of 1 MB" in c.note
+    assert 0 < c.lower < c.upper <= res.minimax and c.peak_memory <= 1.0
+    full = bracket("corner", (("friction", 1.5),))[1]
+    assert 0 < full.peak_memory <= full.memory == certify.DEFAULT_MEMORY
+
+
 def test_no_equilibrium_is_not_certifiable():
     data = box_on_floor([{"name": "side", "position": [0.5, 0, 0], "normal": [-1, 0, 0]}], friction=0.0)
     res = evaluate(data)
@@ -166,6 +177,9 @@ def test_no_equilibrium_is_not_certifiable():
 def test_bad_options_are_one_line_errors():
     for args, words in ((["--certify", "--gap", "0"], "--gap"), (["--certify", "--gap", "1"], "--gap"),
                         (["--certify", "--certify-budget", "0"], "--certify-budget"),
+                        (["--certify", "--certify-memory", "0"], "--certify-memory"),
+                        (["--certify", "--certify-memory", "nan"], "--certify-memory"),
+                        (["--certify-memory", "100"], "an option of --certify"),
                         (["--gap", "0.1"], "an option of --certify")):
         res = invoke("run", paper_path("push-two-fingers"), *args)
         assert res.returncode == 2

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import tolerances
+from .. import limits, tolerances
 from ..errors import InputError
 from ..shapes import geometry
 from .exact import ExactValue
@@ -55,10 +55,11 @@ from .tiling import first_tiling, least_distance, longest_edges, min_norm_point,
 INF = float("inf")
 DEFAULT_GAP = 0.01
 DEFAULT_BUDGET = 20_000_000  # cells examined
+DEFAULT_MEMORY = 2048  # MB: the most the bracket's own tables may take
 BATCH = 512  # cells split per round
 FULL_POOL = 250  # with at most this many maximal patterns, all of them enter once the bracket is slow
 FULL_POOL_AFTER = 20_000  # cells examined before that happens
-WEAKEST_FACETS = 2048  # facets of least b_f whose directions are tried for the upper bound
+WEAKEST_FACETS = 2048  # facets of least b_f (not tried before) whose directions are tried for the upper bound
 PROBES = 3  # exact evaluations per probing round, at the weakest cells' least-distance points
 MAX_PROBE_INTERVAL = 32  # rounds between probing rounds once probes stop finding new patterns
 POLISH_STEPS = 40
@@ -83,6 +84,8 @@ class Certified:
     target_gap: float
     budget: int
     patterns: int  # patterns whose facets entered the lower bound
+    memory: float = DEFAULT_MEMORY  # MB the bracket's tables may take (the budget of --certify-memory)
+    peak_memory: float = 0.0  # MB its tables took at most
     trace: tuple = field(default=(), repr=False)  # (seconds, cells, lower, upper) as it went
 
     def gap_at(self, seconds: float) -> float | None:
@@ -93,22 +96,28 @@ class Certified:
         return None
 
 
-def check_options(gap=DEFAULT_GAP, budget=DEFAULT_BUDGET) -> None:
-    """InputError unless 0 < gap < 1 and the budget is a whole number of at least 1."""
+def check_options(gap=DEFAULT_GAP, budget=DEFAULT_BUDGET, memory=DEFAULT_MEMORY) -> None:
+    """InputError unless 0 < gap < 1, the budget is a whole number of at least 1 and the memory
+    budget a number of megabytes within limits.CERTIFY_MEMORY_MB."""
     if isinstance(gap, bool) or not isinstance(gap, (int, float)) or not 0.0 < gap < 1.0:
         raise InputError(f"--gap must be a number between 0 and 1 (exclusive), got {gap!r}")
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise InputError(f"--certify-budget must be a whole number of cells of at least 1, got {budget!r}")
+    low, high = limits.CERTIFY_MEMORY_MB
+    if isinstance(memory, bool) or not isinstance(memory, (int, float)) or not low <= memory <= high:
+        raise InputError(f"--certify-memory must be a number of megabytes from {low} to {high}, got {memory!r}")
 
 
 def certify(result, gap: float = DEFAULT_GAP, budget: int = DEFAULT_BUDGET,
-            max_seconds: float | None = None) -> Certified:
+            max_seconds: float | None = None, memory: float = DEFAULT_MEMORY) -> Certified:
     """Bracket the minimum over every direction of the measure ``result`` was computed with.
 
     ``budget`` bounds the cells examined (deterministic); ``max_seconds`` optionally bounds the
-    wall time. The paper's value (``result.minimax``) is unchanged: the bracket is beside it."""
-    check_options(gap, budget)
-    return Bracket(result, gap, budget, max_seconds).run()
+    wall time; ``memory`` (MB) bounds the bracket's own tables: reaching it stops the run with
+    status ``budget`` and a valid bracket. The paper's value (``result.minimax``) is unchanged:
+    the bracket is beside it."""
+    check_options(gap, budget, memory)
+    return Bracket(result, gap, budget, max_seconds, memory).run()
 
 
 @dataclass(frozen=True)
@@ -125,7 +134,7 @@ class Attained:
 def upper_bound(result, evaluations: int, starts: int = 3) -> Attained:
     """The upper side alone: from the ``starts`` lowest directions of ``result``, local descents
     on the facets of the patterns met, at most ``evaluations`` exact evaluations of z."""
-    b = Bracket(result, DEFAULT_GAP, 1, None)
+    b = Bracket(result, DEFAULT_GAP, 1, None, DEFAULT_MEMORY)
     b.start()
     b.limit = evaluations
     dirs = np.asarray(result.model.directions, dtype=float)
@@ -151,12 +160,13 @@ def upper_bound(result, evaluations: int, starts: int = 3) -> Attained:
 class Bracket:
     """One run of the branch and bound for one result."""
 
-    def __init__(self, result, gap, budget, max_seconds):
+    def __init__(self, result, gap, budget, max_seconds, memory):
         self.t0 = time.perf_counter()
         self.result, self.si = result, result.model
         self.model = result.model.dimensionless()  # every LP and facet in the scene's own units
         self.unit = self.model.units.value / self.si.units.value  # their values times unit: the result's units
         self.gap, self.budget, self.max_seconds = gap, budget, max_seconds
+        self.memory, self.peak = memory, 0  # MB; bytes
         self.upper, self.upper_l, self.upper_key = INF, None, None
         self.upper_words = None  # the pattern words of upper when it came with the result
         self.cells_seen = 0
@@ -222,18 +232,36 @@ class Bracket:
 
     def weakest_facets(self, count: int = 6) -> None:
         """Try the directions where single patterns are weakest: u_f of the facets with b_f below
-        the upper bound (z_j(u_f) = b_f there when f limits it). The pool's max at them, lowest
-        first, is polished and evaluated exactly."""
+        the upper bound (z_j(u_f) = b_f there when f limits it), those not tried before. The pool's
+        max at them, lowest first, is polished and evaluated exactly."""
         pool = self.pool
-        rows = np.flatnonzero((pool.offsets > 0) & (pool.offsets < self.upper))
+        tried = self.tried = np.concatenate([getattr(self, "tried", np.zeros(0, dtype=bool)),
+                                             np.zeros(len(pool.offsets) - len(getattr(self, "tried", ())), dtype=bool)])
+        rows = np.flatnonzero((pool.offsets > 0) & (pool.offsets < self.upper) & ~tried)
         if not len(rows):
             return
         rows = rows[np.argsort(pool.offsets[rows], kind="stable")[:WEAKEST_FACETS]]
-        best = np.concatenate([pool.values(pool.normals[rows[i:i + 512]]).max(axis=1)
-                               for i in range(0, len(rows), 512)])
+        tried[rows] = True
+        best = pool.values(pool.normals[rows]).max(axis=1)
         for i in np.argsort(best, kind="stable")[:count]:
             if best[i] < self.upper:
                 self.polish(pool.normals[rows[i]])
+
+    def _footprint(self) -> int:
+        """Bytes the bracket's tables take now: the pool's facets, the mesh and the frontier."""
+        total = self.pool.nbytes()
+        if getattr(self, "mesh", None) is not None:
+            total += self.mesh.nbytes()
+        if getattr(self, "front", None) is not None:
+            total += self.front.nbytes()
+        self.peak = max(self.peak, total)
+        return total
+
+    def _room(self, cells: int) -> bool:
+        """Whether a round that adds at most ``cells`` cells (and as many vertices, and a pattern
+        or two for the pool) stays within the memory budget, its tables' copies included."""
+        need = self._footprint() + self.mesh.growth(cells, 2) + self.front.growth(2 * cells)
+        return need <= self.memory * (1 << 20)
 
     # -- the branch and bound -----------------------------------------------------------------
     def run(self) -> Certified:
@@ -258,7 +286,7 @@ class Bracket:
         self.weakest_facets()
         mesh = self.mesh = VertexMesh(self.pool, dirs)
         lower, x = self._bounds(cells)
-        front = Frontier(cells, lower, x, longest_edges(mesh.verts, cells))
+        front = self.front = Frontier(cells, lower, x, longest_edges(mesh.verts, cells))
         self.cells_seen = len(cells)
         done = INF  # the least bound of the cells already proven above the target
         interval, quiet, rounds = 1, 0, 0
@@ -278,6 +306,9 @@ class Bracket:
                 break
             if self.max_seconds is not None and time.perf_counter() - self.t0 > self.max_seconds:
                 note = f"the time limit of {self.max_seconds:g} s is spent"
+                break
+            if not self._room(min(BATCH, front.n)):
+                note = f"the memory budget of {self.memory:g} MB is reached (--certify-memory)"
                 break
             rounds += 1
             sel = front.weakest(BATCH)
@@ -465,9 +496,12 @@ class Bracket:
             dist = upper * np.linalg.solve(self.si.scaling_factor, self.upper_l)
         z = getattr(self, "z", None)
         trace = tuple((t, cells, lo * unit, up * unit) for t, cells, lo, up in self.trace)
+        if hasattr(self, "pool"):
+            self._footprint()
         return Certified(lower, upper, gap, self.upper_l, dist, self.words() if z else None,
                          self.cells_seen, z.lp_solves if z else 0, time.perf_counter() - self.t0, status, note,
-                         self.gap, self.budget, len(self.pool.ids) if hasattr(self, "pool") else 0, trace)
+                         self.gap, self.budget, len(self.pool.ids) if hasattr(self, "pool") else 0,
+                         self.memory, self.peak / (1 << 20), trace)
 
 
 def relative_gap(lower, upper) -> float:

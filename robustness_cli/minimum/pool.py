@@ -13,6 +13,8 @@ from ..contact_model import ContactModel
 from .resisted import inverse_offsets, resisted_set, values
 
 INF = float("inf")
+CHUNK_BYTES = 16 << 20  # products of directions and facets are formed this many bytes at a time
+INDEX_BYTES = 200  # a vertex's entry in the index of directions (a dict of bytes keys), about
 
 
 class FacetPool:
@@ -48,6 +50,10 @@ class FacetPool:
         self.inverse = np.concatenate([self.inverse, inverse_offsets(rs.offsets)])
         return True
 
+    def nbytes(self) -> int:
+        return sum(a.nbytes for a in (self.normals, self.offsets, self.inverse, self.first, self.cliffs,
+                                      self.cliff_owner))
+
     def rows_of(self, p: int) -> slice:
         return slice(int(self.first[p]), int(self.first[p + 1]))
 
@@ -56,7 +62,8 @@ class FacetPool:
         rows = self.rows_of(p)
         if rows.start == rows.stop:
             return np.full(len(directions), INF)
-        return values(directions @ self.normals[rows].T, self.offsets[rows], None, self.inverse[rows])
+        return np.concatenate([values(part @ self.normals[rows].T, self.offsets[rows], None, self.inverse[rows])
+                               for part in _parts(directions, rows.stop - rows.start)])
 
     def values(self, directions) -> np.ndarray:
         """z_j at unit directions (n, 6) for every pool pattern: (n, P)."""
@@ -64,7 +71,11 @@ class FacetPool:
         out = np.full((len(d), len(self.ids)), INF)
         some = np.flatnonzero(self.first[1:] > self.first[:-1])  # patterns with facets
         if len(some):
-            out[:, some] = values(d @ self.normals.T, self.offsets, self.first[some], self.inverse)
+            at = 0
+            for part in _parts(d, len(self.offsets)):
+                out[at:at + len(part), some] = values(part @ self.normals.T, self.offsets, self.first[some],
+                                                      self.inverse)
+                at += len(part)
         return out
 
     def active(self, direction):
@@ -109,6 +120,22 @@ class VertexMesh:
     def _key(v) -> bytes:
         return np.round(v / tolerances.SAME_DIRECTION).astype(np.int64).tobytes()
 
+    def nbytes(self) -> int:
+        """Bytes of the tables, the index of the vertices included (about INDEX_BYTES a vertex)."""
+        return self._verts.nbytes + self._gauge.nbytes + INDEX_BYTES * len(self.index)
+
+    def growth(self, rows: int, columns: int) -> int:
+        """Bytes newly allocated by adding ``rows`` vertices and then ``columns`` patterns, at most."""
+        width = max(1, self._gauge.shape[1])
+        row = self._verts.itemsize * 6 + self._gauge.itemsize * width
+        out = 0
+        if self.n + rows > len(self._verts):
+            out += row * max(self.n + rows, 2 * len(self._verts)) + INDEX_BYTES * rows
+        end = max(self.n + rows, len(self._verts))
+        if columns:
+            out += self._gauge.itemsize * end * (width + columns)  # the table copied with its new columns
+        return out
+
     def grow(self) -> None:
         """Columns for the patterns that entered the pool, at every vertex."""
         start = self._gauge.shape[1]
@@ -145,6 +172,12 @@ class VertexMesh:
         return ids
 
 
+def _parts(directions, facets: int):
+    """``directions`` in parts whose products with ``facets`` facets take about CHUNK_BYTES."""
+    step = max(1, CHUNK_BYTES // (8 * max(1, facets)))
+    return [directions[i:i + step] for i in range(0, len(directions), step)] or [directions]
+
+
 def with_room(rows: np.ndarray, n: int) -> np.ndarray:
     """``rows`` with room for at least n rows: itself, or a copy twice as long."""
     if n <= len(rows):
@@ -171,6 +204,16 @@ class Frontier:
                                                      for a in (self.cells, self.lower, self.x, self.size))
         self.cells[self.n:m], self.lower[self.n:m], self.x[self.n:m], self.size[self.n:m] = cells, lower, x, size
         self.n = m
+
+    def nbytes(self) -> int:
+        return sum(a.nbytes for a in (self.cells, self.lower, self.x, self.size))
+
+    def growth(self, rows: int) -> int:
+        """Bytes newly allocated by appending ``rows`` cells, at most."""
+        if self.n + rows <= len(self.cells):
+            return 0
+        row = self.cells.itemsize * 6 + self.lower.itemsize + self.x.itemsize * 6 + self.size.itemsize
+        return row * max(self.n + rows, 2 * len(self.cells))
 
     def least(self) -> float:
         return float(self.lower[:self.n].min(initial=INF))
