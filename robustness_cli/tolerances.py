@@ -175,6 +175,10 @@ CLIP_SLACK = 1e-12
 #: longest edge's, farther than CUT_FRACTION of it from both ends, and while |det V| / L^5 (L its
 #: longest edge) is above CUT_SHAPE; else its longest edge is bisected, so that cells keep their shape.
 NNLS_ITERATIONS = 400
+#: The solver's columns whose gradient is at most NNLS_TOLERANCE (relative) do not enter it.
+NNLS_TOLERANCE = 1e-11
+#: Its least-squares steps add NNLS_RIDGE times their largest diagonal entry to the diagonal.
+NNLS_RIDGE = 1e-13
 BOUND_SAFETY = 1e-9
 #: The rounding of |A^T u| in a joint bound is at most BOUND_ROUNDING times the sum of u (unit rows).
 BOUND_ROUNDING = 1e-14

@@ -285,8 +285,8 @@ class Bracket:
         self.polish(self.upper_l)
         self.weakest_facets()
         mesh = self.mesh = VertexMesh(self.pool, dirs)
-        lower, x = self._bounds(cells)
-        front = self.front = Frontier(cells, lower, x, longest_edges(mesh.verts, cells))
+        lower, x, active = self._bounds(cells)
+        front = self.front = Frontier(cells, lower, x, longest_edges(mesh.verts, cells), active)
         self.cells_seen = len(cells)
         done = INF  # the least bound of the cells already proven above the target
         interval, quiet, rounds = 1, 0, 0
@@ -332,9 +332,9 @@ class Bracket:
             if len(self.pool.ids) > pool_size:
                 self.weakest_facets()
                 mesh.grow()
-                again, xa = self._bounds(front.cells[sel])
+                again, xa, aa = self._bounds(front.cells[sel], front.active[sel])
                 front.lower[sel] = np.maximum(front.lower[sel], again)
-                front.x[sel] = xa
+                front.x[sel], front.active[sel] = xa, aa
                 interval, quiet = 1, 0
             elif probing:
                 quiet += 1
@@ -343,10 +343,10 @@ class Bracket:
             known = len(mesh.verts)
             children = self._split(front.cells[sel], front.lower[sel])
             self._lowest_vertex(known)
-            cl, cx = self._bounds(children)
+            cl, cx, ca = self._bounds(children, np.concatenate([front.active[sel], front.active[sel]]))
             cl = np.maximum(np.concatenate([front.lower[sel], front.lower[sel]]), cl)  # inside the parent
             self.cells_seen += len(children)
-            done = min(done, front.replace(sel, children, cl, cx, longest_edges(mesh.verts, children), target))
+            done = min(done, front.replace(sel, children, cl, cx, longest_edges(mesh.verts, children), ca, target))
         bound = min(done, front.least())
         if not front.n:
             return self._finish(bound, "closed", "")
@@ -373,17 +373,20 @@ class Bracket:
             if self.upper < before:
                 self.polish(self.upper_l)
 
-    def _bounds(self, cells):
+    def _bounds(self, cells, guess=None):
         """The joint bound of each cell over its patterns: of those positive at all its vertices,
-        the best at each vertex and the best in the worst case."""
+        the best at each vertex and the best in the worst case. ``guess`` (n, 13): the constraints
+        of each cell's least-distance problem thought active (its parent's), to start the solver.
+        Returns the bounds, the least-distance points and the active constraints found."""
         zc = self.mesh.gauge[cells]  # (n, 6, P); NaN: not computed, not positive
         zc = np.where(np.isnan(zc), -INF, zc)
         usable = np.all(zc > 0.0, axis=1)
         lower = np.zeros(len(cells))
         x = np.full((len(cells), 6), np.nan)
+        active = np.zeros((len(cells), 6 + 7), dtype=bool)
         some = usable.any(axis=1)
         if not some.any():
-            return lower, x
+            return lower, x, active
         score = np.where(usable[:, None, :], zc, -INF)
         pick = np.concatenate([np.argmax(score, axis=2),
                                np.argmax(np.where(usable, zc.min(axis=1), -INF), axis=1)[:, None]], axis=1)
@@ -394,8 +397,9 @@ class Bracket:
         lower[unbounded] = INF
         solve = some & ~unbounded
         if solve.any():
-            lower[solve], x[solve] = least_distance(self.mesh.verts[cells[solve]], g[solve])
-        return lower, x
+            lower[solve], x[solve], active[solve] = least_distance(self.mesh.verts[cells[solve]], g[solve],
+                                                                   None if guess is None else guess[solve])
+        return lower, x, active
 
     def _split(self, chosen, lower):
         """Two children per cell: its longest edge bisected, or the edge that a cliff of a

@@ -189,30 +189,36 @@ def with_room(rows: np.ndarray, n: int) -> np.ndarray:
 
 class Frontier:
     """The cells not yet proven above the target: their vertices, lower bounds, least-distance
-    points and longest edges, in arrays whose first ``n`` rows are live. A split cell's slot takes
+    points, longest edges and the active constraints of their least-distance problems (a start
+    for their children's), in arrays whose first ``n`` rows are live. A split cell's slot takes
     its first child; the second children are appended."""
 
-    def __init__(self, cells, lower, x, size):
+    def __init__(self, cells, lower, x, size, active):
         self.n = 0
         self.cells = np.zeros((0, 6), dtype=np.int64)
         self.lower, self.x, self.size = np.zeros(0), np.zeros((0, 6)), np.zeros(0)
-        self._append(cells, lower, x, size)
+        self.active = np.zeros((0, active.shape[1]), dtype=bool)
+        self._append(cells, lower, x, size, active)
 
-    def _append(self, cells, lower, x, size) -> None:
-        m = self.n + len(cells)
-        self.cells, self.lower, self.x, self.size = (with_room(a, m)
-                                                     for a in (self.cells, self.lower, self.x, self.size))
-        self.cells[self.n:m], self.lower[self.n:m], self.x[self.n:m], self.size[self.n:m] = cells, lower, x, size
+    def _arrays(self):
+        return self.cells, self.lower, self.x, self.size, self.active
+
+    def _append(self, *rows) -> None:
+        m = self.n + len(rows[0])
+        grown = [with_room(a, m) for a in self._arrays()]
+        for a, r in zip(grown, rows, strict=True):
+            a[self.n:m] = r
+        self.cells, self.lower, self.x, self.size, self.active = grown
         self.n = m
 
     def nbytes(self) -> int:
-        return sum(a.nbytes for a in (self.cells, self.lower, self.x, self.size))
+        return sum(a.nbytes for a in self._arrays())
 
     def growth(self, rows: int) -> int:
         """Bytes newly allocated by appending ``rows`` cells, at most."""
         if self.n + rows <= len(self.cells):
             return 0
-        row = self.cells.itemsize * 6 + self.lower.itemsize + self.x.itemsize * 6 + self.size.itemsize
+        row = sum(a.itemsize * (a.shape[1] if a.ndim > 1 else 1) for a in self._arrays())
         return row * max(self.n + rows, 2 * len(self.cells))
 
     def least(self) -> float:
@@ -243,15 +249,16 @@ class Frontier:
         least = float(self.lower[:n][ok].min())
         keep = np.flatnonzero(~ok)
         m = len(keep)
-        self.cells[:m], self.lower[:m], self.x[:m], self.size[:m] = (self.cells[keep], self.lower[keep],
-                                                                    self.x[keep], self.size[keep])
+        for a in self._arrays():
+            a[:m] = a[keep]
         self.n = m
         return least
 
-    def replace(self, sel, children, lower, x, size, target) -> float:
+    def replace(self, sel, children, lower, x, size, active, target) -> float:
         """Split cells ``sel`` into ``children`` (first halves, then second halves); those proven
         above the target leave. Returns the least bound of the cells that left."""
         k = len(sel)
-        self.cells[sel], self.lower[sel], self.x[sel], self.size[sel] = children[:k], lower[:k], x[:k], size[:k]
-        self._append(children[k:], lower[k:], x[k:], size[k:])
+        for a, r in zip(self._arrays(), (children, lower, x, size, active), strict=True):
+            a[sel] = r[:k]
+        self._append(children[k:], lower[k:], x[k:], size[k:], active[k:])
         return self.drop_above(target)

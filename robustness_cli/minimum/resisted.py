@@ -23,6 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import ConvexHull, QhullError
 
 from .. import tolerances
 from ..contact_model import ContactModel
@@ -216,8 +217,6 @@ def cone_facets(g) -> np.ndarray | None:
     facets are those of the polytope of the cut, one dimension lower. A cone with a lineality
     space is taken as the hull of the generators and the origin, whose facets through the
     origin are the cone's."""
-    from scipy.spatial import ConvexHull, QhullError
-
     d = g.shape[1]
     if np.linalg.matrix_rank(g, tol=tolerances.FACET_RANK) < d:
         return None

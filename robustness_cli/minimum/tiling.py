@@ -7,8 +7,10 @@ have z_j(v_k) > 0 for the patterns j of G (g_jk = 1/z_j(v_k)),
 
     lower(cell) = min { |x| : x = V mu, mu >= 0, G mu >= 1 }                       (joint bound)
 
-a least-distance problem, solved through its dual by NNLS: any dual vector u >= 0 gives the valid
-bound (b . u) / |A^T u| for the constraints A x >= b, whatever the solver returns.
+a least-distance problem, solved through its dual by NNLS (nonnegative_least_squares: Lawson and
+Hanson's active set method on every cell of a batch at once, optionally started from a guess of
+its active set, such as the parent cell's): any dual vector u >= 0 gives the valid bound
+(b . u) / |A^T u| for the constraints A x >= b, whatever the solver returns.
 """
 
 from __future__ import annotations
@@ -16,15 +18,9 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
-from scipy.optimize import nnls
 
 from .. import tolerances
 from ..contact_model import paper_directions
-
-try:  # the compiled routine behind scipy.optimize.nnls, without its argument checks
-    from scipy.optimize._slsqplib import nnls as _compiled_nnls
-except ImportError:  # pragma: no cover - other SciPy versions
-    _compiled_nnls = None
 
 INF = float("inf")
 
@@ -41,7 +37,7 @@ def first_tiling() -> tuple[np.ndarray, np.ndarray]:
     return dirs, np.array(cells, dtype=np.int64)
 
 
-def least_distance(vertices, gauges) -> tuple[np.ndarray, np.ndarray]:
+def least_distance(vertices, gauges, guess=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The joint bound of each cell: min |V mu| subject to mu >= 0 and G mu >= 1.
 
     ``vertices`` (n, 6, 6) holds each cell's unit vertices as rows, ``gauges`` (n, K, 6) the
@@ -49,29 +45,31 @@ def least_distance(vertices, gauges) -> tuple[np.ndarray, np.ndarray]:
     constraints are A x >= b with A = [V^-T; G V^-T] (rows scaled to unit length) and b = (0, 1).
     The dual of the least-distance problem is the NNLS min |E u - e_7|, E = [A^T; b^T]; any
     u >= 0 bounds it by (b . u) / |A^T u|, the denominator enlarged by its rounding error.
-    Returns the bounds (n,) and the minimisers x (n, 6) (NaN where there is none)."""
+    ``guess`` (n, 6 + K) of booleans, the constraints thought active (a parent's), starts the
+    solver. Returns the bounds (n,), the minimisers x (n, 6) (NaN where there is none) and the
+    active constraints found (n, 6 + K)."""
     n, k = gauges.shape[0], gauges.shape[1]
     lower = np.zeros(n)
     x = np.full((n, 6), np.nan)
+    active = np.zeros((n, 6 + k), dtype=bool)
     if n == 0:
-        return lower, x
-    try:
-        dual = np.linalg.inv(vertices.transpose(0, 2, 1))  # rows: the cone's inward facet normals
-    except np.linalg.LinAlgError:  # a degenerate cell among them: bound it by 0 (still valid)
-        ok = np.abs(np.linalg.det(vertices)) > 0
-        lower[ok], x[ok] = least_distance(vertices[ok], gauges[ok]) if not ok.all() else (lower[ok], x[ok])
-        return lower, x
+        return lower, x, active
+    ok = np.abs(np.linalg.det(vertices)) > 0
+    if not ok.all():  # degenerate cells among them: bound them by 0 (still valid)
+        if ok.any():
+            lower[ok], x[ok], active[ok] = least_distance(vertices[ok], gauges[ok],
+                                                          None if guess is None else guess[ok])
+        return lower, x, active
+    dual = np.linalg.inv(vertices.transpose(0, 2, 1))  # rows: the cone's inward facet normals
     a = np.concatenate([dual, gauges @ dual], axis=1)  # (n, 6 + K, 6)
     b = np.concatenate([np.zeros((n, 6)), np.ones((n, k))], axis=1)
     scale = np.linalg.norm(a, axis=2)
     scale = np.where(scale > 0, scale, 1.0)
     a, b = a / scale[:, :, None], b / scale
-    e = np.ascontiguousarray(np.concatenate([a.transpose(0, 2, 1), b[:, None, :]], axis=1))  # (n, 7, 6 + K)
-    target = np.zeros(7)
-    target[6] = 1.0
-    u = np.empty((n, 6 + k))
-    for i in range(n):
-        u[i] = nonnegative_least_squares(e[i], target)
+    e = np.concatenate([a.transpose(0, 2, 1), b[:, None, :]], axis=1)  # (n, 7, 6 + K)
+    target = np.zeros((n, 7))
+    target[:, 6] = 1.0
+    u = nonnegative_least_squares(e, target, guess)
     num = np.einsum("nm,nm->n", b, u)
     den = np.linalg.norm(np.einsum("nmd,nm->nd", a, u), axis=1)
     den = den + tolerances.BOUND_ROUNDING * u.sum(axis=1)  # |a_i| = 1: the sum bounds the cancellation
@@ -80,7 +78,7 @@ def least_distance(vertices, gauges) -> tuple[np.ndarray, np.ndarray]:
         r = np.einsum("npm,nm->np", e, u) - target
         x = -r[:, :6] / r[:, 6:7]
     lower = np.maximum(lower * (1.0 - tolerances.BOUND_SAFETY), 0.0)
-    return lower, x
+    return lower, x, u > 0
 
 
 def longest_edges(verts, cells) -> np.ndarray:
@@ -97,15 +95,72 @@ def probe_point(x, vertices) -> np.ndarray:
     return vertices.sum(axis=0)
 
 
-def nonnegative_least_squares(a, b) -> np.ndarray:
-    """argmin |a u - b| over u >= 0 (Lawson and Hanson), through the compiled routine when this
-    SciPy has it where expected; any answer u >= 0 is safe for the bounds that use it."""
-    if _compiled_nnls is not None:
-        try:
-            return np.asarray(_compiled_nnls(a, b, tolerances.NNLS_ITERATIONS)[0])
-        except (TypeError, ValueError):
-            pass
-    return nnls(a, b, maxiter=tolerances.NNLS_ITERATIONS)[0]
+def nonnegative_least_squares(e, t, guess=None) -> np.ndarray:
+    """argmin |e u - t| over u >= 0 for each problem of a stack, e (n, r, m) and t (n, r), by
+    Lawson and Hanson's active set method run on all of them at once (at most
+    tolerances.NNLS_ITERATIONS steps each). ``guess`` (n, m) of booleans, the columns thought in
+    the solution, starts it. Any answer is >= 0, so the bounds that use it are safe whether or
+    not it converged."""
+    n, r, m = e.shape
+    gram = np.einsum("nri,nrj->nij", e, e)
+    c = np.einsum("nri,nr->ni", e, t)
+    tol = tolerances.NNLS_TOLERANCE * np.sqrt(np.einsum("nii->ni", gram).max(axis=1, initial=0.0)) \
+        * np.linalg.norm(t, axis=1)
+    u = np.zeros((n, m))
+    passive = np.zeros((n, m), dtype=bool)
+    if guess is not None and guess.any():
+        passive[:] = guess
+        _settle(gram, c, u, passive, np.flatnonzero(passive.any(axis=1)), m)
+    rows = np.arange(n)
+    live = np.ones(n, dtype=bool)
+    for _ in range(tolerances.NNLS_ITERATIONS):
+        w = c - np.einsum("nij,nj->ni", gram, u)  # the gradient: columns that would lower the residual
+        w[passive] = -INF
+        j = np.argmax(w, axis=1)
+        live &= w[rows, j] > tol
+        if not live.any():
+            break
+        idx = np.flatnonzero(live)
+        passive[idx, j[idx]] = True
+        _settle(gram, c, u, passive, idx, m)
+    return np.maximum(u, 0.0)
+
+
+def _settle(gram, c, u, passive, idx, m) -> None:
+    """The inner loop of Lawson and Hanson for problems ``idx``: the least squares solution on the
+    passive columns, stepping back towards the current u and dropping columns while it has a
+    component <= 0. Updates u and passive in place."""
+    eye = np.eye(m, dtype=bool)
+    for _ in range(m):
+        if not len(idx):
+            return
+        p = passive[idx]
+        z = _restricted_solve(np.where(p[:, :, None] & p[:, None, :], gram[idx], eye),
+                              np.where(p, c[idx], 0.0))
+        neg = p & ~(z > 0)
+        ok = ~neg.any(axis=1)
+        u[idx[ok]] = np.where(p[ok], z[ok], 0.0)
+        idx, z, neg, p = idx[~ok], z[~ok], neg[~ok], p[~ok]
+        if not len(idx):
+            return
+        ui = u[idx]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(neg, ui / (ui - z), INF)
+        alpha = np.clip(np.nan_to_num(ratio.min(axis=1), nan=0.0, posinf=1.0), 0.0, 1.0)
+        ui = np.where(p, ui + alpha[:, None] * (z - ui), 0.0)
+        keep = p & (ui > 0)
+        keep[np.arange(len(idx)), np.argmin(np.where(neg, ratio, INF), axis=1)] = False  # the blocking one
+        passive[idx] = keep
+        u[idx] = np.where(keep, ui, 0.0)
+
+
+def _restricted_solve(a, b) -> np.ndarray:
+    """a z = b for a stack of small symmetric systems, each with a ridge of NNLS_RIDGE (relative to
+    its diagonal) so that dependent columns (a pattern picked twice) leave it regular."""
+    m = a.shape[1]
+    ridge = tolerances.NNLS_RIDGE * np.einsum("nii->ni", a).max(axis=1)
+    a = a + ridge[:, None, None] * np.eye(m)
+    return np.linalg.solve(a, b[..., None])[..., 0]
 
 
 def min_norm_point(points) -> np.ndarray:
@@ -115,6 +170,6 @@ def min_norm_point(points) -> np.ndarray:
     e = np.vstack([points.T, np.full((1, k), weight)])
     target = np.zeros(points.shape[1] + 1)
     target[-1] = weight
-    lam = nonnegative_least_squares(e, target)
+    lam = nonnegative_least_squares(e[None], target[None])[0]
     total = lam.sum()
     return lam @ points / total if total > 0 else points[0]
