@@ -332,7 +332,7 @@ class Bracket:
             if len(self.pool.ids) > pool_size:
                 self.weakest_facets()
                 mesh.grow()
-                again, xa, aa = self._bounds(front.cells[sel], front.active[sel])
+                again, xa, aa = self._bounds(front.cells[sel], front.active[sel], target)
                 front.lower[sel] = np.maximum(front.lower[sel], again)
                 front.x[sel], front.active[sel] = xa, aa
                 interval, quiet = 1, 0
@@ -343,7 +343,7 @@ class Bracket:
             known = len(mesh.verts)
             children = self._split(front.cells[sel], front.lower[sel])
             self._lowest_vertex(known)
-            cl, cx, ca = self._bounds(children, np.concatenate([front.active[sel], front.active[sel]]))
+            cl, cx, ca = self._bounds(children, np.concatenate([front.active[sel], front.active[sel]]), target)
             cl = np.maximum(np.concatenate([front.lower[sel], front.lower[sel]]), cl)  # inside the parent
             self.cells_seen += len(children)
             done = min(done, front.replace(sel, children, cl, cx, longest_edges(mesh.verts, children), ca, target))
@@ -361,7 +361,7 @@ class Bracket:
     def _lowest_vertex(self, start: int) -> None:
         """Evaluate z exactly at the new vertex (from ``start`` on) where the pool's patterns are
         lowest, when they are below the upper bound there: a place where z itself may be lower."""
-        zc = self.mesh.gauge[start:]
+        zc = self.mesh.gauge[start:].astype(np.float64)
         if not len(zc):
             return
         known = np.where(np.isnan(zc), -INF, zc).max(axis=1)
@@ -373,12 +373,15 @@ class Bracket:
             if self.upper < before:
                 self.polish(self.upper_l)
 
-    def _bounds(self, cells, guess=None):
+    def _bounds(self, cells, guess=None, target=None):
         """The joint bound of each cell over its patterns: of those positive at all its vertices,
         the best at each vertex and the best in the worst case. ``guess`` (n, 13): the constraints
         of each cell's least-distance problem thought active (its parent's), to start the solver.
-        Returns the bounds, the least-distance points and the active constraints found."""
-        zc = self.mesh.gauge[cells]  # (n, 6, P); NaN: not computed, not positive
+        With a ``target``, a cell where a point of the problem (a vertex or the centre, scaled to
+        meet every pattern's constraint) is already below it cannot be proven above it: its bound
+        is left at 0 (its parent's is valid for it) and that point stands for its least-distance
+        point. Returns the bounds, the least-distance points and the active constraints found."""
+        zc = self.mesh.gauge[cells].astype(np.float64)  # (n, 6, P); NaN: not computed, not positive
         zc = np.where(np.isnan(zc), -INF, zc)
         usable = np.all(zc > 0.0, axis=1)
         lower = np.zeros(len(cells))
@@ -390,12 +393,32 @@ class Bracket:
         score = np.where(usable[:, None, :], zc, -INF)
         pick = np.concatenate([np.argmax(score, axis=2),
                                np.argmax(np.where(usable, zc.min(axis=1), -INF), axis=1)[:, None]], axis=1)
-        zp = np.take_along_axis(zc, pick[:, None, :], axis=2)
+        vs = np.broadcast_to(cells[:, :, None], (len(cells), 6, 7))[some]
+        ps = np.broadcast_to(pick[:, None, :], (len(cells), 6, 7))[some]
+        self.mesh.settle(vs.ravel(), ps.ravel())  # the picked patterns' own values at the vertices
+        zp = self.mesh.gauge[cells[:, :, None], pick[:, None, :]].astype(np.float64)  # (n, 6, 7)
+        zp = np.where(np.isnan(zp), -INF, zp)
         with np.errstate(divide="ignore"):
             g = np.where(np.isinf(zp), 0.0, 1.0 / zp).transpose(0, 2, 1)  # (n, 7, 6)
         unbounded = some & np.any(np.all(g == 0.0, axis=2), axis=1)  # a pattern resists everything there
         lower[unbounded] = INF
         solve = some & ~unbounded
+        if target is not None and solve.any():
+            pts = self.mesh.verts[cells]
+            centre = pts.sum(axis=1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                at_centre = np.linalg.norm(centre, axis=1) / g.sum(axis=2).min(axis=1)
+                at_vertex = 1.0 / g.min(axis=1)  # (n, 6): |v_k| / min_j g_jk
+            k = np.argmin(at_vertex, axis=1)
+            witness = np.minimum(at_centre, at_vertex[np.arange(len(cells)), k])
+            below = solve & (witness < target)
+            point = np.where((at_centre <= at_vertex[np.arange(len(cells)), k])[:, None],
+                             centre * (at_centre / np.linalg.norm(centre, axis=1))[:, None],
+                             pts[np.arange(len(cells)), k])
+            x[below] = point[below]
+            if guess is not None:
+                active[below] = guess[below]
+            solve &= ~below
         if solve.any():
             lower[solve], x[solve], active[solve] = least_distance(self.mesh.verts[cells[solve]], g[solve],
                                                                    None if guess is None else guess[solve])
@@ -410,16 +433,18 @@ class Bracket:
         ia, ib = np.triu_indices(6, 1)
         length = ((pts[:, ia] - pts[:, ib]) ** 2).sum(axis=2)
         edge = np.argmax(length, axis=1)
-        zc = mesh.gauge[chosen]
-        cut_edge, cut_at = self._cliffs(pts, np.where(np.isnan(zc), -INF, zc), lower, length)
+        zc = mesh.gauge[chosen].astype(np.float64)
+        cut_edge, cut_frac = self._cliffs(pts, np.where(np.isnan(zc), -INF, zc), lower, length)
         longest = length.max(axis=1) ** 2.5
         shape = np.divide(np.abs(np.linalg.det(pts)), longest, out=np.zeros(k), where=longest > 0)
         cut_edge[shape < tolerances.CUT_SHAPE] = -1  # a degraded cell is bisected, which restores it
         edge = np.where(cut_edge >= 0, cut_edge, edge)
         a, b = ia[edge], ib[edge]
         rows = np.arange(k)
-        point = np.where((cut_edge >= 0)[:, None], cut_at, pts[rows, a] + pts[rows, b])
-        mids = mesh.add(point / np.linalg.norm(point, axis=1)[:, None], chosen)
+        weights = np.where((cut_edge >= 0)[:, None], np.column_stack([1.0 - cut_frac, cut_frac]), 1.0)
+        point = weights[:, :1] * pts[rows, a] + weights[:, 1:] * pts[rows, b]
+        mids = mesh.add(point / np.linalg.norm(point, axis=1)[:, None], chosen,
+                        np.column_stack([chosen[rows, a], chosen[rows, b]]), weights)
         first, second = chosen.copy(), chosen.copy()
         first[rows, a] = mids
         second[rows, b] = mids
@@ -432,10 +457,11 @@ class Bracket:
         crosses cannot use pattern j, however small. So the cell is cut exactly where one of
         them crosses its longest edge that any crosses, for the pattern of the cell that is
         positive above its bound at some vertex and not at every one (the best such, by its
-        least positive value). Returns (edge or -1, split point) per cell."""
+        least positive value). Returns (edge or -1, the fraction of the edge from its first end
+        where it is cut) per cell."""
         k = len(pts)
         edge = np.full(k, -1)
-        where = np.zeros((k, 6))
+        where = np.zeros(k)
         positive = zc > 0
         score = np.where(positive, zc, INF).min(axis=1)  # the least positive value per pattern
         promising = ~positive.all(axis=1) & (np.where(positive, zc, -INF).max(axis=1) > lower[:, None])
@@ -468,7 +494,7 @@ class Bracket:
             sel = t[ok]
             f = frac[np.flatnonzero(ok), e, g]
             edge[sel] = e
-            where[sel] = pts[sel, ia[e]] + f[:, None] * (pts[sel, ib[e]] - pts[sel, ia[e]])
+            where[sel] = f
         return edge, where
 
     def words(self) -> str | None:
