@@ -179,6 +179,9 @@ NNLS_ITERATIONS = 400
 NNLS_TOLERANCE = 1e-11
 #: Its least-squares steps add NNLS_RIDGE times their largest diagonal entry to the diagonal.
 NNLS_RIDGE = 1e-13
+#: A point that meets every constraint of a cell's least-distance problem to within WITNESS_SLACK
+#: (unit rows) shows that the cell's bound is at most its length.
+WITNESS_SLACK = 1e-12
 BOUND_SAFETY = 1e-9
 #: The rounding of |A^T u| in a joint bound is at most BOUND_ROUNDING times the sum of u (unit rows).
 BOUND_ROUNDING = 1e-14

@@ -375,18 +375,17 @@ class Bracket:
 
     def _bounds(self, cells, guess=None, target=None):
         """The joint bound of each cell over its patterns: of those positive at all its vertices,
-        the best at each vertex and the best in the worst case. ``guess`` (n, 13): the constraints
-        of each cell's least-distance problem thought active (its parent's), to start the solver.
-        With a ``target``, a cell where a point of the problem (a vertex or the centre, scaled to
-        meet every pattern's constraint) is already below it cannot be proven above it: its bound
-        is left at 0 (its parent's is valid for it) and that point stands for its least-distance
-        point. Returns the bounds, the least-distance points and the active constraints found."""
+        the best at each vertex and the best in the worst case. ``guess`` (n, 13): dual weights of
+        each cell's least-distance problem thought near its optimum (its parent's); with a
+        ``target``, a cell they decide (tiling.least_distance) needs no solver: one decided below
+        keeps a weaker bound (its parent's holds for it too). Returns the bounds, the
+        least-distance points and the dual weights."""
         zc = self.mesh.gauge[cells].astype(np.float64)  # (n, 6, P); NaN: not computed, not positive
         zc = np.where(np.isnan(zc), -INF, zc)
         usable = np.all(zc > 0.0, axis=1)
         lower = np.zeros(len(cells))
         x = np.full((len(cells), 6), np.nan)
-        active = np.zeros((len(cells), 6 + 7), dtype=bool)
+        active = np.zeros((len(cells), 6 + 7))
         some = usable.any(axis=1)
         if not some.any():
             return lower, x, active
@@ -403,25 +402,9 @@ class Bracket:
         unbounded = some & np.any(np.all(g == 0.0, axis=2), axis=1)  # a pattern resists everything there
         lower[unbounded] = INF
         solve = some & ~unbounded
-        if target is not None and solve.any():
-            pts = self.mesh.verts[cells]
-            centre = pts.sum(axis=1)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                at_centre = np.linalg.norm(centre, axis=1) / g.sum(axis=2).min(axis=1)
-                at_vertex = 1.0 / g.min(axis=1)  # (n, 6): |v_k| / min_j g_jk
-            k = np.argmin(at_vertex, axis=1)
-            witness = np.minimum(at_centre, at_vertex[np.arange(len(cells)), k])
-            below = solve & (witness < target)
-            point = np.where((at_centre <= at_vertex[np.arange(len(cells)), k])[:, None],
-                             centre * (at_centre / np.linalg.norm(centre, axis=1))[:, None],
-                             pts[np.arange(len(cells)), k])
-            x[below] = point[below]
-            if guess is not None:
-                active[below] = guess[below]
-            solve &= ~below
         if solve.any():
             lower[solve], x[solve], active[solve] = least_distance(self.mesh.verts[cells[solve]], g[solve],
-                                                                   None if guess is None else guess[solve])
+                                                                   None if guess is None else guess[solve], target)
         return lower, x, active
 
     def _split(self, chosen, lower):

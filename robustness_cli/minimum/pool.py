@@ -314,15 +314,15 @@ def with_room(rows: np.ndarray, n: int) -> np.ndarray:
 
 class Frontier:
     """The cells not yet proven above the target: their vertices, lower bounds, least-distance
-    points, longest edges and the active constraints of their least-distance problems (a start
-    for their children's), in arrays whose first ``n`` rows are live. A split cell's slot takes
+    points, longest edges and the dual weights of their least-distance problems (a start for
+    their children's), in arrays whose first ``n`` rows are live. A split cell's slot takes
     its first child; the second children are appended."""
 
     def __init__(self, cells, lower, x, size, active):
         self.n = 0
         self.cells = np.zeros((0, 6), dtype=np.int64)
         self.lower, self.x, self.size = np.zeros(0), np.zeros((0, 6)), np.zeros(0)
-        self.active = np.zeros((0, active.shape[1]), dtype=bool)
+        self.active = np.zeros((0, active.shape[1]))
         self._append(cells, lower, x, size, active)
 
     def _arrays(self):

@@ -37,7 +37,7 @@ def first_tiling() -> tuple[np.ndarray, np.ndarray]:
     return dirs, np.array(cells, dtype=np.int64)
 
 
-def least_distance(vertices, gauges, guess=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def least_distance(vertices, gauges, guess=None, target=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The joint bound of each cell: min |V mu| subject to mu >= 0 and G mu >= 1.
 
     ``vertices`` (n, 6, 6) holds each cell's unit vertices as rows, ``gauges`` (n, K, 6) the
@@ -45,40 +45,58 @@ def least_distance(vertices, gauges, guess=None) -> tuple[np.ndarray, np.ndarray
     constraints are A x >= b with A = [V^-T; G V^-T] (rows scaled to unit length) and b = (0, 1).
     The dual of the least-distance problem is the NNLS min |E u - e_7|, E = [A^T; b^T]; any
     u >= 0 bounds it by (b . u) / |A^T u|, the denominator enlarged by its rounding error.
-    ``guess`` (n, 6 + K) of booleans, the constraints thought active (a parent's), starts the
-    solver. Returns the bounds (n,), the minimisers x (n, 6) (NaN where there is none) and the
-    active constraints found (n, 6 + K)."""
+
+    ``guess`` (n, 6 + K), dual weights thought near the optimum (a parent cell's), is tried first:
+    where its bound already reaches ``target``, or its point x = A^T u / (1 - b . u) meets every
+    constraint with |x| below ``target`` (so that no bound of the cell can reach it), the cell is
+    decided without the solver; elsewhere it starts the solver. Returns the bounds (n,), the
+    minimisers x (n, 6) (NaN where there is none; for a cell decided below the target, its point)
+    and the dual weights (n, 6 + K)."""
     n, k = gauges.shape[0], gauges.shape[1]
     lower = np.zeros(n)
     x = np.full((n, 6), np.nan)
-    active = np.zeros((n, 6 + k), dtype=bool)
+    u = np.zeros((n, 6 + k))
     if n == 0:
-        return lower, x, active
+        return lower, x, u
     ok = np.abs(np.linalg.det(vertices)) > 0
     if not ok.all():  # degenerate cells among them: bound them by 0 (still valid)
         if ok.any():
-            lower[ok], x[ok], active[ok] = least_distance(vertices[ok], gauges[ok],
-                                                          None if guess is None else guess[ok])
-        return lower, x, active
+            lower[ok], x[ok], u[ok] = least_distance(vertices[ok], gauges[ok],
+                                                     None if guess is None else guess[ok], target)
+        return lower, x, u
     dual = np.linalg.inv(vertices.transpose(0, 2, 1))  # rows: the cone's inward facet normals
     a = np.concatenate([dual, gauges @ dual], axis=1)  # (n, 6 + K, 6)
     b = np.concatenate([np.zeros((n, 6)), np.ones((n, k))], axis=1)
     scale = np.linalg.norm(a, axis=2)
     scale = np.where(scale > 0, scale, 1.0)
     a, b = a / scale[:, :, None], b / scale
-    e = np.concatenate([a.transpose(0, 2, 1), b[:, None, :]], axis=1)  # (n, 7, 6 + K)
-    target = np.zeros((n, 7))
-    target[:, 6] = 1.0
-    u = nonnegative_least_squares(e, target, guess)
+    solve = np.ones(n, dtype=bool)
+    if guess is not None and target is not None:
+        lower, x = _dual_bound(a, b, guess)
+        point_ok = np.all(np.einsum("nmd,nd->nm", a, np.nan_to_num(x)) >= b - tolerances.WITNESS_SLACK, axis=1)
+        below = point_ok & np.all(np.isfinite(x), axis=1) & (np.linalg.norm(x, axis=1) < target)
+        solve = ~(below | (lower >= target))
+        u[~solve] = guess[~solve]
+        x[solve] = np.nan
+    if solve.any():
+        e = np.concatenate([a[solve].transpose(0, 2, 1), b[solve][:, None, :]], axis=1)  # (s, 7, 6 + K)
+        t = np.zeros((len(e), 7))
+        t[:, 6] = 1.0
+        u[solve] = nonnegative_least_squares(e, t, None if guess is None else guess[solve] > 0)
+        lower[solve], x[solve] = _dual_bound(a[solve], b[solve], u[solve])
+    return lower, x, u
+
+
+def _dual_bound(a, b, u):
+    """The bound (b . u) / |A^T u| of dual weights u >= 0 (rounded down) and their primal point
+    A^T u / (1 - b . u)."""
     num = np.einsum("nm,nm->n", b, u)
-    den = np.linalg.norm(np.einsum("nmd,nm->nd", a, u), axis=1)
-    den = den + tolerances.BOUND_ROUNDING * u.sum(axis=1)  # |a_i| = 1: the sum bounds the cancellation
+    g = np.einsum("nmd,nm->nd", a, u)
+    den = np.linalg.norm(g, axis=1) + tolerances.BOUND_ROUNDING * u.sum(axis=1)  # |a_i| = 1
     with np.errstate(divide="ignore", invalid="ignore"):
         lower = np.where(den > 0, num / den, np.where(num > 0, INF, 0.0))
-        r = np.einsum("npm,nm->np", e, u) - target
-        x = -r[:, :6] / r[:, 6:7]
-    lower = np.maximum(lower * (1.0 - tolerances.BOUND_SAFETY), 0.0)
-    return lower, x, u > 0
+        x = g / (1.0 - num)[:, None]
+    return np.maximum(lower * (1.0 - tolerances.BOUND_SAFETY), 0.0), x
 
 
 def longest_edges(verts, cells) -> np.ndarray:
