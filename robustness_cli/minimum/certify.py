@@ -361,7 +361,7 @@ class Bracket:
     def _lowest_vertex(self, start: int) -> None:
         """Evaluate z exactly at the new vertex (from ``start`` on) where the pool's patterns are
         lowest, when they are below the upper bound there: a place where z itself may be lower."""
-        zc = self.mesh.gauge[start:].astype(np.float64)
+        zc = self.mesh.gauge[start:]
         if not len(zc):
             return
         known = np.where(np.isnan(zc), -INF, zc).max(axis=1)
@@ -380,7 +380,7 @@ class Bracket:
         ``target``, a cell they decide (tiling.least_distance) needs no solver: one decided below
         keeps a weaker bound (its parent's holds for it too). Returns the bounds, the
         least-distance points and the dual weights."""
-        zc = self.mesh.gauge[cells].astype(np.float64)  # (n, 6, P); NaN: not computed, not positive
+        zc = self.mesh.gauge[cells]  # (n, 6, P); NaN: not computed, not positive
         zc = np.where(np.isnan(zc), -INF, zc)
         usable = np.all(zc > 0.0, axis=1)
         lower = np.zeros(len(cells))
@@ -392,11 +392,7 @@ class Bracket:
         score = np.where(usable[:, None, :], zc, -INF)
         pick = np.concatenate([np.argmax(score, axis=2),
                                np.argmax(np.where(usable, zc.min(axis=1), -INF), axis=1)[:, None]], axis=1)
-        vs = np.broadcast_to(cells[:, :, None], (len(cells), 6, 7))[some]
-        ps = np.broadcast_to(pick[:, None, :], (len(cells), 6, 7))[some]
-        self.mesh.settle(vs.ravel(), ps.ravel())  # the picked patterns' own values at the vertices
-        zp = self.mesh.gauge[cells[:, :, None], pick[:, None, :]].astype(np.float64)  # (n, 6, 7)
-        zp = np.where(np.isnan(zp), -INF, zp)
+        zp = np.take_along_axis(zc, pick[:, None, :], axis=2)  # (n, 6, 7)
         with np.errstate(divide="ignore"):
             g = np.where(np.isinf(zp), 0.0, 1.0 / zp).transpose(0, 2, 1)  # (n, 7, 6)
         unbounded = some & np.any(np.all(g == 0.0, axis=2), axis=1)  # a pattern resists everything there
@@ -416,7 +412,7 @@ class Bracket:
         ia, ib = np.triu_indices(6, 1)
         length = ((pts[:, ia] - pts[:, ib]) ** 2).sum(axis=2)
         edge = np.argmax(length, axis=1)
-        zc = mesh.gauge[chosen].astype(np.float64)
+        zc = mesh.gauge[chosen]
         cut_edge, cut_frac = self._cliffs(pts, np.where(np.isnan(zc), -INF, zc), lower, length)
         longest = length.max(axis=1) ** 2.5
         shape = np.divide(np.abs(np.linalg.det(pts)), longest, out=np.zeros(k), where=longest > 0)
@@ -427,7 +423,7 @@ class Bracket:
         weights = np.where((cut_edge >= 0)[:, None], np.column_stack([1.0 - cut_frac, cut_frac]), 1.0)
         point = weights[:, :1] * pts[rows, a] + weights[:, 1:] * pts[rows, b]
         mids = mesh.add(point / np.linalg.norm(point, axis=1)[:, None], chosen,
-                        np.column_stack([chosen[rows, a], chosen[rows, b]]), weights)
+                        np.column_stack([chosen[rows, a], chosen[rows, b]]))
         first, second = chosen.copy(), chosen.copy()
         first[rows, a] = mids
         second[rows, b] = mids

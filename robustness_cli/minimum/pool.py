@@ -117,26 +117,21 @@ class FacetPool:
 
 
 class VertexMesh:
-    """The cells' vertices (one per direction) and, for each pool pattern there, a lower bound on
-    z_j (float32, rounded down; NaN where it was not computed, taken as not positive), a facet
-    of D_j with b_f > 0 that bounds it from above (its row in the pool, -1 for none) and whether
-    the value is z_j itself with that facet the limiting one. Every table grows by doubling;
-    ``verts`` and ``gauge`` are views of the rows in use.
+    """The cells' vertices (one per direction) and, for each pool pattern there, z_j (NaN where it
+    was not computed, taken as not positive) beside the facet of D_j with b_f > 0 that limits it
+    (its row in the pool; -1 for none). Every table grows by doubling; ``verts`` and ``gauge``
+    are views of the rows in use.
 
-    A new vertex m on the edge of vertices a and b (m = alpha a + beta b, normalised) takes its
-    values from them where it can: when one facet f limits z_j at both, the gauge 1/z_j, convex
-    and positively homogeneous, is linear along the edge, so z_j(m) = b_f / (u_f . m) exactly;
-    else |alpha a + beta b| / (alpha / z_j(a) + beta / z_j(b)) <= z_j(m) <= b_f / (u_f . m) for
-    the facets of a and b. A pattern whose upper bound there is below another's lower bound is
-    not the largest at m: it keeps its lower bound (valid for the joint bound, which needs only
-    lower bounds on z_j at the vertices). The others are computed on all their facets."""
+    A new vertex m on the edge of vertices a and b (m = alpha a + beta b, normalised) takes z_j
+    from them where one facet f limits it at both: the gauge 1/z_j, convex and positively
+    homogeneous, is then linear along the edge, so z_j(m) = b_f / (u_f . m) exactly. The other
+    patterns are computed at m on all their facets."""
 
     def __init__(self, pool: FacetPool, verts):
         self.pool = pool
         self._verts = np.array(verts, dtype=float)
         self.n = len(self._verts)
-        self._gauge, self._facet = np.zeros((self.n, 0), dtype=np.float32), np.zeros((self.n, 0), dtype=np.int32)
-        self._exact = np.zeros((self.n, 0), dtype=bool)
+        self._gauge, self._facet = np.zeros((self.n, 0)), np.zeros((self.n, 0), dtype=np.int32)
         self.index = {self._key(v): i for i, v in enumerate(self._verts)}
         self.computed = 0  # (vertex, pattern) values computed on all the pattern's facets
         self.grow()
@@ -154,7 +149,7 @@ class VertexMesh:
         return np.round(v / tolerances.SAME_DIRECTION).astype(np.int64).tobytes()
 
     def _tables(self):
-        return self._verts, self._gauge, self._facet, self._exact
+        return self._verts, self._gauge, self._facet
 
     def nbytes(self) -> int:
         """Bytes of the tables, the index of the vertices included (about INDEX_BYTES a vertex)."""
@@ -163,7 +158,7 @@ class VertexMesh:
     def growth(self, rows: int, columns: int) -> int:
         """Bytes newly allocated by adding ``rows`` vertices and then ``columns`` patterns, at most."""
         width = max(1, self._gauge.shape[1])
-        entry = self._gauge.itemsize + self._facet.itemsize + self._exact.itemsize
+        entry = self._gauge.itemsize + self._facet.itemsize
         out = 0
         if self.n + rows > len(self._verts):
             out += (self._verts.itemsize * 6 + entry * width) * max(self.n + rows, 2 * len(self._verts)) \
@@ -179,21 +174,19 @@ class VertexMesh:
         new = range(start, len(self.pool.ids))
         if not len(new):
             return
-        z = np.empty((self.n, len(new)), dtype=np.float32)
+        z = np.empty((self.n, len(new)))
         f = np.empty((self.n, len(new)), dtype=np.int32)
         for c, p in enumerate(new):
-            zp, fp = self.pool.limited(p, self.verts)
-            z[:, c], f[:, c] = round_down(zp), fp
+            z[:, c], f[:, c] = self.pool.limited(p, self.verts)
         self.computed += z.size
         cap = len(self._verts)
         self._gauge = _widen(self._gauge, z, cap)
         self._facet = _widen(self._facet, f, cap)
-        self._exact = _widen(self._exact, np.ones(z.shape, dtype=bool), cap)
 
-    def add(self, points, parents, ends, weights) -> np.ndarray:
-        """Vertex indices of unit directions, new ones appended with their values. Point t is
-        weights[t] . verts[ends[t]] normalised, on an edge of the cell parents[t] (vertex
-        indices) that it splits; a pattern positive at no vertex of that cell is not computed
+    def add(self, points, parents, ends) -> np.ndarray:
+        """Vertex indices of unit directions, new ones appended with their values. Point t lies
+        on the edge between vertices ends[t] of the cell parents[t] (vertex indices) that it
+        splits; a pattern positive at no vertex of that cell is not computed
         there (its domain is a convex cone: it can reach the point only through a sliver, and
         leaving it out keeps the bound valid)."""
         ids = np.empty(len(points), dtype=np.int64)
@@ -207,63 +200,30 @@ class VertexMesh:
                 fresh.append(t)
             ids[t] = m
         if fresh:
-            z, f, exact = self._inherit(points[fresh], parents[fresh], ends[fresh], weights[fresh])
+            z, f = self._inherit(points[fresh], parents[fresh], ends[fresh])
             end = self.n + len(fresh)
-            self._verts, self._gauge, self._facet, self._exact = (with_room(a, end) for a in self._tables())
-            for a, rows in zip(self._tables(), (points[fresh], z, f, exact), strict=True):
+            self._verts, self._gauge, self._facet = (with_room(a, end) for a in self._tables())
+            for a, rows in zip(self._tables(), (points[fresh], z, f), strict=True):
                 a[self.n:end] = rows
             self.n = end
         return ids
 
-    def _inherit(self, new, parents, ends, weights):
+    def _inherit(self, new, parents, ends):
         """The values at new vertices (see the class): from the edges' ends, or computed."""
         pool = self.pool
-        k, width = len(new), self._gauge.shape[1]
-        za, zb = (self.gauge[ends[:, i]].astype(np.float64) for i in (0, 1))  # (k, P)
+        za, zb = self.gauge[ends[:, 0]], self.gauge[ends[:, 1]]  # (k, P)
         fa, fb = self._facet[ends[:, 0]], self._facet[ends[:, 1]]
-        ea, eb = self._exact[ends[:, 0]], self._exact[ends[:, 1]]
         alive = np.any(self.gauge[parents] > 0.0, axis=1)  # NaN compares False
-        norm = np.linalg.norm(weights[:, :1] * self.verts[ends[:, 0]] + weights[:, 1:] * self.verts[ends[:, 1]],
-                              axis=1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            both = (za > 0) & (zb > 0)
-            lo = np.where(both, norm[:, None] / (weights[:, :1] / za + weights[:, 1:] / zb), -INF)
-        ha, hb = _facet_bound(pool, new, fa), _facet_bound(pool, new, fb)
-        hi = np.minimum(ha, hb)
-        same = ea & eb & (fa == fb) & both
-        linear = same & (fa >= 0)
-        z = np.full((k, width), np.nan)
-        f = np.where(ha <= hb, fa, fb).astype(np.int32)
-        exact = np.zeros((k, width), dtype=bool)
-        z[linear], exact[linear] = hi[linear], True  # one facet limits both ends: z = b_f / (u_f . m)
-        flat = same & (fa < 0) & np.isinf(za) & np.isinf(zb)  # no facet limits either: z = inf
-        z[flat], exact[flat] = INF, True
-        known = np.where(exact, z, np.where(alive & (lo > 0), lo, -INF))
-        floor = known.max(axis=1, initial=-INF)  # the pool's max at m is at least this
-        keep = alive & ~exact & (hi < floor[:, None]) & (lo > 0)  # not the largest: a lower bound will do
-        need = alive & ~exact & ~keep
-        z[keep] = lo[keep]
+        with np.errstate(invalid="ignore"):
+            linear = (fa == fb) & (fa >= 0) & (za > 0) & (zb > 0) & np.isfinite(za) & np.isfinite(zb)
+        z = np.where(linear, _facet_bound(pool, new, fa), np.nan)
+        f = np.where(linear, fa, -1).astype(np.int32)
+        need = alive & ~linear
         for p in np.flatnonzero(need.any(axis=0)):
             at = np.flatnonzero(need[:, p])
             z[at, p], f[at, p] = pool.limited(int(p), new[at])
-            exact[at, p] = True
         self.computed += int(need.sum())
-        exact |= ~alive  # not computed, by the rule above: final
-        return round_down(z), f, exact
-
-    def settle(self, vertices, patterns) -> None:
-        """z_j itself (and its limiting facet) at the (vertex, pattern) pairs given, where only a
-        lower bound is known."""
-        todo = ~self._exact[vertices, patterns]
-        vertices, patterns = vertices[todo], patterns[todo]
-        if not len(vertices):
-            return
-        pairs = np.unique(np.column_stack([patterns, vertices]), axis=0)
-        for p in np.unique(pairs[:, 0]):
-            at = pairs[pairs[:, 0] == p, 1]
-            z, f = self.pool.limited(int(p), self.verts[at])
-            self._gauge[at, p], self._facet[at, p], self._exact[at, p] = round_down(z), f, True
-        self.computed += len(pairs)
+        return z, f
 
 
 def _facet_bound(pool: FacetPool, points, facets) -> np.ndarray:
@@ -275,16 +235,6 @@ def _facet_bound(pool: FacetPool, points, facets) -> np.ndarray:
     prod = np.einsum("kd,kpd->kp", points, pool.normals[rows])
     with np.errstate(divide="ignore", invalid="ignore"):
         out = np.where((facets >= 0) & (prod > tolerances.FACET_PRODUCT), pool.offsets[rows] / prod, INF)
-    return out
-
-
-def round_down(z) -> np.ndarray:
-    """float32 values no larger than ``z`` (NaN stays NaN): safe lower bounds on z_j."""
-    z = np.asarray(z, dtype=np.float64)
-    out = z.astype(np.float32)
-    with np.errstate(invalid="ignore"):
-        up = out > z
-    out[up] = np.nextafter(out[up], np.float32(-np.inf))
     return out
 
 
