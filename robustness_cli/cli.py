@@ -63,18 +63,20 @@ def overrides_from(values, file=None):
         raise
 
 
-def certify_options(on: bool, gap, budget):
-    """(gap, budget) of --certify, defaults filled in, or None without it; InputError when --gap or
-    --certify-budget come without --certify or are out of range."""
+def certify_options(on: bool, gap, budget, memory=None):
+    """(gap, budget) of --certify, defaults filled in, or None without it; InputError when --gap,
+    --certify-budget or --certify-memory come without --certify or are out of range."""
     from .minimum import certify
 
     if not on:
-        if gap is not None or budget is not None:
-            raise InputError(f"{'--gap' if gap is not None else '--certify-budget'} is an option of --certify")
+        given = [o for o, v in (("--gap", gap), ("--certify-budget", budget), ("--certify-memory", memory))
+                 if v is not None]
+        if given:
+            raise InputError(f"{given[0]} is an option of --certify")
         return None
     gap = certify.DEFAULT_GAP if gap is None else gap
     budget = certify.DEFAULT_BUDGET if budget is None else budget
-    certify.check_options(gap, budget)
+    certify.check_options(gap, budget, certify.DEFAULT_MEMORY if memory is None else memory)
     return gap, budget
 
 
@@ -166,11 +168,14 @@ set_option = click.option("--set", "sets", multiple=True, metavar="PATH=VALUE",
               help="With --certify: stop when (upper - lower) / upper is at most this (default 0.01).")
 @click.option("--certify-budget", type=int, default=None, metavar="CELLS",
               help="With --certify: the most spherical cells it may examine (default 20,000,000).")
+@click.option("--certify-memory", type=float, default=None, metavar="MB",
+              help="With --certify: the most memory its tables may take (default 2048 MB); reaching it stops "
+                   "with status budget and a valid bracket.")
 @click.option("--no-model-check", "no_model_check", is_flag=True,
               help="Skip the model check (the same scenario with settings.non_penetration: true beside the "
                    "paper's value).")
 def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, angles, refine_on,
-        refine_budget, certify_on, gap, certify_budget, no_model_check):
+        refine_budget, certify_on, gap, certify_budget, certify_memory, no_model_check):
     """Evaluate one SCENARIO file."""
     from . import model_check, sensitivity
     from .minimum import certify, refine
@@ -179,7 +184,8 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
     try:
         angles = sensitivity.parse_angles(angles) if angles is not None else None
         refine.check_options(refine_budget)
-        bracket_options = certify_options(certify_on, gap, certify_budget)
+        bracket_options = certify_options(certify_on, gap, certify_budget, certify_memory)
+        memory = certify.DEFAULT_MEMORY if certify_memory is None else certify_memory
     except InputError as exc:
         exc.file = scenario
         raise
@@ -190,8 +196,8 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
     why = explain(result)  # None unless there is no equilibrium or the value is 0
     sens = sensitivity.basis_sensitivity(sc, angles, method, search, known=result) if angles else None
     refined = refine.refine(result, refine_budget) if refine_on else None
-    bracket = certify.certify(result, *bracket_options) if bracket_options else None
-    check = None if no_model_check else model_check.check(result, bracket_options, bracket)
+    bracket = certify.certify(result, *bracket_options, memory=memory) if bracket_options else None
+    check = None if no_model_check else model_check.check(result, bracket_options, bracket, memory)
     to_stdout = files.is_stdout(json_path) or files.is_stdout(csv_path)
     if json_path is not None:
         doc = output.to_json(result, sc)

@@ -105,11 +105,12 @@ def reason_not_applied(result) -> str | None:
     return None
 
 
-def check(result, certify=None, paper_bracket=None) -> ModelCheck:
+def check(result, certify=None, paper_bracket=None, memory=None) -> ModelCheck:
     """The model check of a result (measure.Result, in the units of its model).
 
     ``certify`` = (gap, budget) also brackets the non-penetration model's minimum over every
-    direction; ``paper_bracket`` is the paper's bracket (certify.Certified) to compare it with."""
+    direction (its tables within ``memory`` MB, the default when None); ``paper_bracket`` is the
+    paper's bracket (certify.Certified) to compare it with."""
     t0 = time.perf_counter()
     values = np.asarray(result.direction_values, dtype=float)
     base = {"paper_status": result.status, "paper_value": float(result.minimax),
@@ -123,9 +124,10 @@ def check(result, certify=None, paper_bracket=None) -> ModelCheck:
     found = _full(np_model) if certify is not None else _reusing(result, np_model)
     out = _compare(result, np_model, found, base)
     if certify is not None:
+        from .minimum.certify import DEFAULT_MEMORY
         from .minimum.certify import certify as bracket_of
 
-        bracket = bracket_of(found.result, *certify)
+        bracket = bracket_of(found.result, *certify, memory=DEFAULT_MEMORY if memory is None else memory)
         disjoint = None
         if paper_bracket is not None and paper_bracket.lower is not None:
             disjoint = bool(bracket.upper < paper_bracket.lower - value_slack(paper_bracket.lower, result.value_unit))

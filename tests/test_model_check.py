@@ -200,9 +200,13 @@ def test_certify_gives_both_brackets():
     other = both["non_penetration"]
     assert other["status"] == "closed" and both["differs"] is True
     assert other["lower"] <= paper["upper"]  # z*(non-penetration) <= z*(paper) <= the paper's upper bound
-    assert other["lower"] == pytest.approx(5.945, abs=1e-3) and other["upper"] == pytest.approx(6.001, abs=1e-3)
-    assert paper["lower"] == pytest.approx(6.308, abs=1e-3) and paper["upper"] == pytest.approx(6.371, abs=1e-3)
-    assert "certified 5.945 <= z* <= 6.001 with non-penetration" in res.stderr
+    rigid = 9.8 / np.sqrt(8.0 / 3.0)  # the rigid cube tips away from the wall at Mg / sqrt(8/3)
+    for b in (other, paper):
+        assert (b["upper"] - b["lower"]) / b["upper"] <= 0.01 + 1e-9
+    assert other["lower"] <= rigid + 1e-6 and other["upper"] == pytest.approx(rigid, abs=1e-3)
+    assert paper["lower"] > other["upper"] + 0.25  # disjoint: the paper's model resists more
+    assert paper["upper"] == pytest.approx(6.371, abs=1e-3)
+    assert f"certified {other['lower']:.3f} <= z* <= {other['upper']:.3f} with non-penetration" in res.stderr
 
 
 # --------------------------------------------------------------------------------------------

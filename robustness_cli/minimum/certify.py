@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import tolerances
+from .. import limits, tolerances
 from ..errors import InputError
 from ..shapes import geometry
 from .exact import ExactValue
@@ -55,10 +55,11 @@ from .tiling import first_tiling, least_distance, longest_edges, min_norm_point,
 INF = float("inf")
 DEFAULT_GAP = 0.01
 DEFAULT_BUDGET = 20_000_000  # cells examined
+DEFAULT_MEMORY = 2048  # MB: the most the bracket's own tables may take
 BATCH = 512  # cells split per round
 FULL_POOL = 250  # with at most this many maximal patterns, all of them enter once the bracket is slow
 FULL_POOL_AFTER = 20_000  # cells examined before that happens
-WEAKEST_FACETS = 2048  # facets of least b_f whose directions are tried for the upper bound
+WEAKEST_FACETS = 2048  # facets of least b_f (not tried before) whose directions are tried for the upper bound
 PROBES = 3  # exact evaluations per probing round, at the weakest cells' least-distance points
 MAX_PROBE_INTERVAL = 32  # rounds between probing rounds once probes stop finding new patterns
 POLISH_STEPS = 40
@@ -84,6 +85,8 @@ class Certified:
     target_gap: float
     budget: int
     patterns: int  # patterns whose facets entered the lower bound
+    memory: float = DEFAULT_MEMORY  # MB the bracket's tables may take (the budget of --certify-memory)
+    peak_memory: float = 0.0  # MB its tables took at most
     trace: tuple = field(default=(), repr=False)  # (seconds, cells, lower, upper) as it went
 
     def gap_at(self, seconds: float) -> float | None:
@@ -94,22 +97,28 @@ class Certified:
         return None
 
 
-def check_options(gap=DEFAULT_GAP, budget=DEFAULT_BUDGET) -> None:
-    """InputError unless 0 < gap < 1 and the budget is a whole number of at least 1."""
+def check_options(gap=DEFAULT_GAP, budget=DEFAULT_BUDGET, memory=DEFAULT_MEMORY) -> None:
+    """InputError unless 0 < gap < 1, the budget is a whole number of at least 1 and the memory
+    budget a number of megabytes within limits.CERTIFY_MEMORY_MB."""
     if isinstance(gap, bool) or not isinstance(gap, (int, float)) or not 0.0 < gap < 1.0:
         raise InputError(f"--gap must be a number between 0 and 1 (exclusive), got {gap!r}")
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise InputError(f"--certify-budget must be a whole number of cells of at least 1, got {budget!r}")
+    low, high = limits.CERTIFY_MEMORY_MB
+    if isinstance(memory, bool) or not isinstance(memory, (int, float)) or not low <= memory <= high:
+        raise InputError(f"--certify-memory must be a number of megabytes from {low} to {high}, got {memory!r}")
 
 
 def certify(result, gap: float = DEFAULT_GAP, budget: int = DEFAULT_BUDGET,
-            max_seconds: float | None = None) -> Certified:
+            max_seconds: float | None = None, memory: float = DEFAULT_MEMORY) -> Certified:
     """Bracket the minimum over every direction of the measure ``result`` was computed with.
 
     ``budget`` bounds the cells examined (deterministic); ``max_seconds`` optionally bounds the
-    wall time. The paper's value (``result.minimax``) is unchanged: the bracket is beside it."""
-    check_options(gap, budget)
-    return Bracket(result, gap, budget, max_seconds).run()
+    wall time; ``memory`` (MB) bounds the bracket's own tables: reaching it stops the run with
+    status ``budget`` and a valid bracket. The paper's value (``result.minimax``) is unchanged:
+    the bracket is beside it."""
+    check_options(gap, budget, memory)
+    return Bracket(result, gap, budget, max_seconds, memory).run()
 
 
 @dataclass(frozen=True)
@@ -126,7 +135,7 @@ class Attained:
 def upper_bound(result, evaluations: int, starts: int = 3) -> Attained:
     """The upper side alone: from the ``starts`` lowest directions of ``result``, local descents
     on the facets of the patterns met, at most ``evaluations`` exact evaluations of z."""
-    b = Bracket(result, DEFAULT_GAP, 1, None)
+    b = Bracket(result, DEFAULT_GAP, 1, None, DEFAULT_MEMORY)
     b.start()
     b.limit = evaluations
     dirs = np.asarray(result.model.directions, dtype=float)
@@ -152,12 +161,13 @@ def upper_bound(result, evaluations: int, starts: int = 3) -> Attained:
 class Bracket:
     """One run of the branch and bound for one result."""
 
-    def __init__(self, result, gap, budget, max_seconds):
+    def __init__(self, result, gap, budget, max_seconds, memory):
         self.t0 = time.perf_counter()
         self.result, self.si = result, result.model
         self.model = result.model.dimensionless()  # every LP and facet in the scene's own units
         self.unit = self.model.units.value / self.si.units.value  # their values times unit: the result's units
         self.gap, self.budget, self.max_seconds = gap, budget, max_seconds
+        self.memory, self.peak = memory, 0  # MB; bytes
         self.upper, self.upper_l, self.upper_key = INF, None, None
         self.upper_words = None  # the pattern words of upper when it came with the result
         self.cells_seen = 0
@@ -223,18 +233,36 @@ class Bracket:
 
     def weakest_facets(self, count: int = 6) -> None:
         """Try the directions where single patterns are weakest: u_f of the facets with b_f below
-        the upper bound (z_j(u_f) = b_f there when f limits it). The pool's max at them, lowest
-        first, is polished and evaluated exactly."""
+        the upper bound (z_j(u_f) = b_f there when f limits it), those not tried before. The pool's
+        max at them, lowest first, is polished and evaluated exactly."""
         pool = self.pool
-        rows = np.flatnonzero((pool.offsets > 0) & (pool.offsets < self.upper))
+        tried = self.tried = np.concatenate([getattr(self, "tried", np.zeros(0, dtype=bool)),
+                                             np.zeros(len(pool.offsets) - len(getattr(self, "tried", ())), dtype=bool)])
+        rows = np.flatnonzero((pool.offsets > 0) & (pool.offsets < self.upper) & ~tried)
         if not len(rows):
             return
         rows = rows[np.argsort(pool.offsets[rows], kind="stable")[:WEAKEST_FACETS]]
-        best = np.concatenate([pool.values(pool.normals[rows[i:i + 512]]).max(axis=1)
-                               for i in range(0, len(rows), 512)])
+        tried[rows] = True
+        best = pool.values(pool.normals[rows]).max(axis=1)
         for i in np.argsort(best, kind="stable")[:count]:
             if best[i] < self.upper:
                 self.polish(pool.normals[rows[i]])
+
+    def _footprint(self) -> int:
+        """Bytes the bracket's tables take now: the pool's facets, the mesh and the frontier."""
+        total = self.pool.nbytes()
+        if getattr(self, "mesh", None) is not None:
+            total += self.mesh.nbytes()
+        if getattr(self, "front", None) is not None:
+            total += self.front.nbytes()
+        self.peak = max(self.peak, total)
+        return total
+
+    def _room(self, cells: int) -> bool:
+        """Whether a round that adds at most ``cells`` cells (and as many vertices, and a pattern
+        or two for the pool) stays within the memory budget, its tables' copies included."""
+        need = self._footprint() + self.mesh.growth(cells, 2) + self.front.growth(2 * cells)
+        return need <= self.memory * (1 << 20)
 
     # -- the branch and bound -----------------------------------------------------------------
     def run(self) -> Certified:
@@ -258,8 +286,8 @@ class Bracket:
         self.polish(self.upper_l)
         self.weakest_facets()
         mesh = self.mesh = VertexMesh(self.pool, dirs)
-        lower, x = self._bounds(cells)
-        front = Frontier(cells, lower, x, longest_edges(mesh.verts, cells))
+        lower, x, active = self._bounds(cells)
+        front = self.front = Frontier(cells, lower, x, longest_edges(mesh.verts, cells), active)
         self.cells_seen = len(cells)
         done = INF  # the least bound of the cells already proven above the target
         interval, quiet, rounds = 1, 0, 0
@@ -279,6 +307,9 @@ class Bracket:
                 break
             if self.max_seconds is not None and time.perf_counter() - self.t0 > self.max_seconds:
                 note = f"the time limit of {self.max_seconds:g} s is spent"
+                break
+            if not self._room(min(BATCH, front.n)):
+                note = f"the memory budget of {self.memory:g} MB is reached (--certify-memory)"
                 break
             rounds += 1
             sel = front.weakest(BATCH)
@@ -302,9 +333,9 @@ class Bracket:
             if len(self.pool.ids) > pool_size:
                 self.weakest_facets()
                 mesh.grow()
-                again, xa = self._bounds(front.cells[sel])
+                again, xa, aa = self._bounds(front.cells[sel], front.active[sel], target)
                 front.lower[sel] = np.maximum(front.lower[sel], again)
-                front.x[sel] = xa
+                front.x[sel], front.active[sel] = xa, aa
                 interval, quiet = 1, 0
             elif probing:
                 quiet += 1
@@ -313,10 +344,10 @@ class Bracket:
             known = len(mesh.verts)
             children = self._split(front.cells[sel], front.lower[sel])
             self._lowest_vertex(known)
-            cl, cx = self._bounds(children)
+            cl, cx, ca = self._bounds(children, np.concatenate([front.active[sel], front.active[sel]]), target)
             cl = np.maximum(np.concatenate([front.lower[sel], front.lower[sel]]), cl)  # inside the parent
             self.cells_seen += len(children)
-            done = min(done, front.replace(sel, children, cl, cx, longest_edges(mesh.verts, children), target))
+            done = min(done, front.replace(sel, children, cl, cx, longest_edges(mesh.verts, children), ca, target))
         bound = min(done, front.least())
         if not front.n:
             return self._finish(bound, "closed", "")
@@ -343,29 +374,35 @@ class Bracket:
             if self.upper < before:
                 self.polish(self.upper_l)
 
-    def _bounds(self, cells):
+    def _bounds(self, cells, guess=None, target=None):
         """The joint bound of each cell over its patterns: of those positive at all its vertices,
-        the best at each vertex and the best in the worst case."""
+        the best at each vertex and the best in the worst case. ``guess`` (n, 13): dual weights of
+        each cell's least-distance problem thought near its optimum (its parent's); with a
+        ``target``, a cell they decide (tiling.least_distance) needs no solver: one decided below
+        keeps a weaker bound (its parent's holds for it too). Returns the bounds, the
+        least-distance points and the dual weights."""
         zc = self.mesh.gauge[cells]  # (n, 6, P); NaN: not computed, not positive
         zc = np.where(np.isnan(zc), -INF, zc)
         usable = np.all(zc > 0.0, axis=1)
         lower = np.zeros(len(cells))
         x = np.full((len(cells), 6), np.nan)
+        active = np.zeros((len(cells), 6 + 7))
         some = usable.any(axis=1)
         if not some.any():
-            return lower, x
+            return lower, x, active
         score = np.where(usable[:, None, :], zc, -INF)
         pick = np.concatenate([np.argmax(score, axis=2),
                                np.argmax(np.where(usable, zc.min(axis=1), -INF), axis=1)[:, None]], axis=1)
-        zp = np.take_along_axis(zc, pick[:, None, :], axis=2)
+        zp = np.take_along_axis(zc, pick[:, None, :], axis=2)  # (n, 6, 7)
         with np.errstate(divide="ignore"):
             g = np.where(np.isinf(zp), 0.0, 1.0 / zp).transpose(0, 2, 1)  # (n, 7, 6)
         unbounded = some & np.any(np.all(g == 0.0, axis=2), axis=1)  # a pattern resists everything there
         lower[unbounded] = INF
         solve = some & ~unbounded
         if solve.any():
-            lower[solve], x[solve] = least_distance(self.mesh.verts[cells[solve]], g[solve])
-        return lower, x
+            lower[solve], x[solve], active[solve] = least_distance(self.mesh.verts[cells[solve]], g[solve],
+                                                                   None if guess is None else guess[solve], target)
+        return lower, x, active
 
     def _split(self, chosen, lower):
         """Two children per cell: its longest edge bisected, or the edge that a cliff of a
@@ -377,15 +414,17 @@ class Bracket:
         length = ((pts[:, ia] - pts[:, ib]) ** 2).sum(axis=2)
         edge = np.argmax(length, axis=1)
         zc = mesh.gauge[chosen]
-        cut_edge, cut_at = self._cliffs(pts, np.where(np.isnan(zc), -INF, zc), lower, length)
+        cut_edge, cut_frac = self._cliffs(pts, np.where(np.isnan(zc), -INF, zc), lower, length)
         longest = length.max(axis=1) ** 2.5
         shape = np.divide(np.abs(np.linalg.det(pts)), longest, out=np.zeros(k), where=longest > 0)
         cut_edge[shape < tolerances.CUT_SHAPE] = -1  # a degraded cell is bisected, which restores it
         edge = np.where(cut_edge >= 0, cut_edge, edge)
         a, b = ia[edge], ib[edge]
         rows = np.arange(k)
-        point = np.where((cut_edge >= 0)[:, None], cut_at, pts[rows, a] + pts[rows, b])
-        mids = mesh.add(point / np.linalg.norm(point, axis=1)[:, None], chosen)
+        weights = np.where((cut_edge >= 0)[:, None], np.column_stack([1.0 - cut_frac, cut_frac]), 1.0)
+        point = weights[:, :1] * pts[rows, a] + weights[:, 1:] * pts[rows, b]
+        mids = mesh.add(point / np.linalg.norm(point, axis=1)[:, None], chosen,
+                        np.column_stack([chosen[rows, a], chosen[rows, b]]))
         first, second = chosen.copy(), chosen.copy()
         first[rows, a] = mids
         second[rows, b] = mids
@@ -398,10 +437,11 @@ class Bracket:
         crosses cannot use pattern j, however small. So the cell is cut exactly where one of
         them crosses its longest edge that any crosses, for the pattern of the cell that is
         positive above its bound at some vertex and not at every one (the best such, by its
-        least positive value). Returns (edge or -1, split point) per cell."""
+        least positive value). Returns (edge or -1, the fraction of the edge from its first end
+        where it is cut) per cell."""
         k = len(pts)
         edge = np.full(k, -1)
-        where = np.zeros((k, 6))
+        where = np.zeros(k)
         positive = zc > 0
         score = np.where(positive, zc, INF).min(axis=1)  # the least positive value per pattern
         promising = ~positive.all(axis=1) & (np.where(positive, zc, -INF).max(axis=1) > lower[:, None])
@@ -434,7 +474,7 @@ class Bracket:
             sel = t[ok]
             f = frac[np.flatnonzero(ok), e, g]
             edge[sel] = e
-            where[sel] = pts[sel, ia[e]] + f[:, None] * (pts[sel, ib[e]] - pts[sel, ia[e]])
+            where[sel] = f
         return edge, where
 
     def words(self) -> str | None:
@@ -466,9 +506,12 @@ class Bracket:
             dist = upper * np.linalg.solve(self.si.scaling_factor, self.upper_l)
         z = getattr(self, "z", None)
         trace = tuple((t, cells, lo * unit, up * unit) for t, cells, lo, up in self.trace)
+        if hasattr(self, "pool"):
+            self._footprint()
         return Certified(lower, upper, gap, self.upper_l, dist, self.words() if z else None,
                          self.cells_seen, z.lp_solves if z else 0, time.perf_counter() - self.t0, status, note,
-                         self.gap, self.budget, len(self.pool.ids) if hasattr(self, "pool") else 0, trace)
+                         self.gap, self.budget, len(self.pool.ids) if hasattr(self, "pool") else 0,
+                         self.memory, self.peak / (1 << 20), trace)
 
 
 def relative_gap(lower, upper) -> float:

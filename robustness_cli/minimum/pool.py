@@ -13,6 +13,8 @@ from ..contact_model import ContactModel
 from .resisted import inverse_offsets, resisted_set, values
 
 INF = float("inf")
+CHUNK_BYTES = 16 << 20  # products of directions and facets are formed this many bytes at a time
+INDEX_BYTES = 200  # a vertex's entry in the index of directions (a dict of bytes keys), about
 
 
 class FacetPool:
@@ -48,6 +50,10 @@ class FacetPool:
         self.inverse = np.concatenate([self.inverse, inverse_offsets(rs.offsets)])
         return True
 
+    def nbytes(self) -> int:
+        return sum(a.nbytes for a in (self.normals, self.offsets, self.inverse, self.first, self.cliffs,
+                                      self.cliff_owner))
+
     def rows_of(self, p: int) -> slice:
         return slice(int(self.first[p]), int(self.first[p + 1]))
 
@@ -56,7 +62,28 @@ class FacetPool:
         rows = self.rows_of(p)
         if rows.start == rows.stop:
             return np.full(len(directions), INF)
-        return values(directions @ self.normals[rows].T, self.offsets[rows], None, self.inverse[rows])
+        return np.concatenate([values(part @ self.normals[rows].T, self.offsets[rows], None, self.inverse[rows])
+                               for part in _parts(directions, rows.stop - rows.start)])
+
+    def limited(self, p: int, directions):
+        """z_j of pool pattern p at unit directions (n, 6), and the facet with b_f > 0 that limits
+        it (its row; -1 where none does): (n,), (n,)."""
+        rows = self.rows_of(p)
+        n = len(directions)
+        if rows.start == rows.stop:
+            return np.full(n, INF), np.full(n, -1, dtype=np.int32)
+        z, facet = np.empty(n), np.empty(n, dtype=np.int32)
+        positive = np.where(self.offsets[rows] > 0, self.inverse[rows], 0.0)
+        at = 0
+        for part in _parts(directions, rows.stop - rows.start):
+            prod = part @ self.normals[rows].T
+            z[at:at + len(part)] = values(prod, self.offsets[rows], None, self.inverse[rows])
+            gauge = np.where(prod > tolerances.FACET_PRODUCT, prod, 0.0) * positive
+            best = np.argmax(gauge, axis=1)
+            top = gauge[np.arange(len(part)), best]
+            facet[at:at + len(part)] = np.where(top > 0, rows.start + best, -1)
+            at += len(part)
+        return z, facet
 
     def values(self, directions) -> np.ndarray:
         """z_j at unit directions (n, 6) for every pool pattern: (n, P)."""
@@ -64,7 +91,11 @@ class FacetPool:
         out = np.full((len(d), len(self.ids)), INF)
         some = np.flatnonzero(self.first[1:] > self.first[:-1])  # patterns with facets
         if len(some):
-            out[:, some] = values(d @ self.normals.T, self.offsets, self.first[some], self.inverse)
+            at = 0
+            for part in _parts(d, len(self.offsets)):
+                out[at:at + len(part), some] = values(part @ self.normals.T, self.offsets, self.first[some],
+                                                      self.inverse)
+                at += len(part)
         return out
 
     def active(self, direction):
@@ -86,16 +117,24 @@ class FacetPool:
 
 
 class VertexMesh:
-    """The cells' vertices (one per direction), and z_j of the pool's patterns at them: NaN where
-    it was not computed (taken as not positive). Both grow by doubling; ``verts`` and ``gauge``
-    are views of the rows in use."""
+    """The cells' vertices (one per direction) and, for each pool pattern there, z_j (NaN where it
+    was not computed, taken as not positive) beside the facet of D_j with b_f > 0 that limits it
+    (its row in the pool; -1 for none). Every table grows by doubling; ``verts`` and ``gauge``
+    are views of the rows in use.
+
+    A new vertex m on the edge of vertices a and b (m = alpha a + beta b, normalised) takes z_j
+    from them where one facet f limits it at both: the gauge 1/z_j, convex and positively
+    homogeneous, is then linear along the edge, so z_j(m) = b_f / (u_f . m) exactly. The other
+    patterns are computed at m on all their facets."""
 
     def __init__(self, pool: FacetPool, verts):
         self.pool = pool
         self._verts = np.array(verts, dtype=float)
-        self._gauge = pool.values(self._verts)  # (vertices, P)
         self.n = len(self._verts)
+        self._gauge, self._facet = np.zeros((self.n, 0)), np.zeros((self.n, 0), dtype=np.int32)
         self.index = {self._key(v): i for i, v in enumerate(self._verts)}
+        self.computed = 0  # (vertex, pattern) values computed on all the pattern's facets
+        self.grow()
 
     @property
     def verts(self) -> np.ndarray:
@@ -109,18 +148,47 @@ class VertexMesh:
     def _key(v) -> bytes:
         return np.round(v / tolerances.SAME_DIRECTION).astype(np.int64).tobytes()
 
-    def grow(self) -> None:
-        """Columns for the patterns that entered the pool, at every vertex."""
-        start = self._gauge.shape[1]
-        if len(self.pool.ids) > start:
-            fresh = np.column_stack([self.pool.values_of(p, self.verts) for p in range(start, len(self.pool.ids))])
-            self._gauge = np.hstack([self.gauge, fresh])
+    def _tables(self):
+        return self._verts, self._gauge, self._facet
 
-    def add(self, points, parents) -> np.ndarray:
-        """Vertex indices of unit directions, new ones appended with their values. A point is
-        on an edge of the cell ``parents`` (vertex indices) it splits; a pattern positive at no
-        vertex of that cell is not computed there (its domain is a convex cone: it can reach
-        the point only through a sliver, and leaving it out keeps the bound valid)."""
+    def nbytes(self) -> int:
+        """Bytes of the tables, the index of the vertices included (about INDEX_BYTES a vertex)."""
+        return sum(a.nbytes for a in self._tables()) + INDEX_BYTES * len(self.index)
+
+    def growth(self, rows: int, columns: int) -> int:
+        """Bytes newly allocated by adding ``rows`` vertices and then ``columns`` patterns, at most."""
+        width = max(1, self._gauge.shape[1])
+        entry = self._gauge.itemsize + self._facet.itemsize
+        out = 0
+        if self.n + rows > len(self._verts):
+            out += (self._verts.itemsize * 6 + entry * width) * max(self.n + rows, 2 * len(self._verts)) \
+                + INDEX_BYTES * rows
+        end = max(self.n + rows, len(self._verts))
+        if columns:
+            out += entry * end * (width + columns)  # the tables copied with their new columns
+        return out
+
+    def grow(self) -> None:
+        """Columns for the patterns that entered the pool, computed at every vertex."""
+        start = self._gauge.shape[1]
+        new = range(start, len(self.pool.ids))
+        if not len(new):
+            return
+        z = np.empty((self.n, len(new)))
+        f = np.empty((self.n, len(new)), dtype=np.int32)
+        for c, p in enumerate(new):
+            z[:, c], f[:, c] = self.pool.limited(p, self.verts)
+        self.computed += z.size
+        cap = len(self._verts)
+        self._gauge = _widen(self._gauge, z, cap)
+        self._facet = _widen(self._facet, f, cap)
+
+    def add(self, points, parents, ends) -> np.ndarray:
+        """Vertex indices of unit directions, new ones appended with their values. Point t lies
+        on the edge between vertices ends[t] of the cell parents[t] (vertex indices) that it
+        splits; a pattern positive at no vertex of that cell is not computed
+        there (its domain is a convex cone: it can reach the point only through a sliver, and
+        leaving it out keeps the bound valid)."""
         ids = np.empty(len(points), dtype=np.int64)
         fresh = []
         keys = np.round(points / tolerances.SAME_DIRECTION).astype(np.int64)
@@ -132,17 +200,57 @@ class VertexMesh:
                 fresh.append(t)
             ids[t] = m
         if fresh:
-            new = points[fresh]
-            alive = np.any(self.gauge[parents[fresh]] > 0.0, axis=1)  # (fresh, P)
-            rows = np.full((len(fresh), self._gauge.shape[1]), np.nan)
-            for p in np.flatnonzero(alive.any(axis=0)):
-                at = np.flatnonzero(alive[:, p])
-                rows[at, p] = self.pool.values_of(int(p), new[at])
+            z, f = self._inherit(points[fresh], parents[fresh], ends[fresh])
             end = self.n + len(fresh)
-            self._verts, self._gauge = with_room(self._verts, end), with_room(self._gauge, end)
-            self._verts[self.n:end], self._gauge[self.n:end] = new, rows
+            self._verts, self._gauge, self._facet = (with_room(a, end) for a in self._tables())
+            for a, rows in zip(self._tables(), (points[fresh], z, f), strict=True):
+                a[self.n:end] = rows
             self.n = end
         return ids
+
+    def _inherit(self, new, parents, ends):
+        """The values at new vertices (see the class): from the edges' ends, or computed."""
+        pool = self.pool
+        za, zb = self.gauge[ends[:, 0]], self.gauge[ends[:, 1]]  # (k, P)
+        fa, fb = self._facet[ends[:, 0]], self._facet[ends[:, 1]]
+        alive = np.any(self.gauge[parents] > 0.0, axis=1)  # NaN compares False
+        with np.errstate(invalid="ignore"):
+            linear = (fa == fb) & (fa >= 0) & (za > 0) & (zb > 0) & np.isfinite(za) & np.isfinite(zb)
+        z = np.where(linear, _facet_bound(pool, new, fa), np.nan)
+        f = np.where(linear, fa, -1).astype(np.int32)
+        need = alive & ~linear
+        for p in np.flatnonzero(need.any(axis=0)):
+            at = np.flatnonzero(need[:, p])
+            z[at, p], f[at, p] = pool.limited(int(p), new[at])
+        self.computed += int(need.sum())
+        return z, f
+
+
+def _facet_bound(pool: FacetPool, points, facets) -> np.ndarray:
+    """b_f / (u_f . l) for one facet per (point, pattern), an upper bound on z_j there (inf where
+    the facet is -1 or does not constrain l)."""
+    if not len(pool.offsets):
+        return np.full(facets.shape, INF)
+    rows = np.maximum(facets, 0)
+    prod = np.einsum("kd,kpd->kp", points, pool.normals[rows])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.where((facets >= 0) & (prod > tolerances.FACET_PRODUCT), pool.offsets[rows] / prod, INF)
+    return out
+
+
+def _widen(table, columns, cap) -> np.ndarray:
+    """``table`` (cap rows, the first ``len(columns)`` in use) with ``columns`` appended."""
+    out = np.empty((cap, table.shape[1] + columns.shape[1]), dtype=table.dtype)
+    n = len(columns)
+    out[:n, :table.shape[1]] = table[:n]
+    out[:n, table.shape[1]:] = columns
+    return out
+
+
+def _parts(directions, facets: int):
+    """``directions`` in parts whose products with ``facets`` facets take about CHUNK_BYTES."""
+    step = max(1, CHUNK_BYTES // (8 * max(1, facets)))
+    return [directions[i:i + step] for i in range(0, len(directions), step)] or [directions]
 
 
 def with_room(rows: np.ndarray, n: int) -> np.ndarray:
@@ -156,21 +264,37 @@ def with_room(rows: np.ndarray, n: int) -> np.ndarray:
 
 class Frontier:
     """The cells not yet proven above the target: their vertices, lower bounds, least-distance
-    points and longest edges, in arrays whose first ``n`` rows are live. A split cell's slot takes
+    points, longest edges and the dual weights of their least-distance problems (a start for
+    their children's), in arrays whose first ``n`` rows are live. A split cell's slot takes
     its first child; the second children are appended."""
 
-    def __init__(self, cells, lower, x, size):
+    def __init__(self, cells, lower, x, size, active):
         self.n = 0
         self.cells = np.zeros((0, 6), dtype=np.int64)
         self.lower, self.x, self.size = np.zeros(0), np.zeros((0, 6)), np.zeros(0)
-        self._append(cells, lower, x, size)
+        self.active = np.zeros((0, active.shape[1]))
+        self._append(cells, lower, x, size, active)
 
-    def _append(self, cells, lower, x, size) -> None:
-        m = self.n + len(cells)
-        self.cells, self.lower, self.x, self.size = (with_room(a, m)
-                                                     for a in (self.cells, self.lower, self.x, self.size))
-        self.cells[self.n:m], self.lower[self.n:m], self.x[self.n:m], self.size[self.n:m] = cells, lower, x, size
+    def _arrays(self):
+        return self.cells, self.lower, self.x, self.size, self.active
+
+    def _append(self, *rows) -> None:
+        m = self.n + len(rows[0])
+        grown = [with_room(a, m) for a in self._arrays()]
+        for a, r in zip(grown, rows, strict=True):
+            a[self.n:m] = r
+        self.cells, self.lower, self.x, self.size, self.active = grown
         self.n = m
+
+    def nbytes(self) -> int:
+        return sum(a.nbytes for a in self._arrays())
+
+    def growth(self, rows: int) -> int:
+        """Bytes newly allocated by appending ``rows`` cells, at most."""
+        if self.n + rows <= len(self.cells):
+            return 0
+        row = sum(a.itemsize * (a.shape[1] if a.ndim > 1 else 1) for a in self._arrays())
+        return row * max(self.n + rows, 2 * len(self.cells))
 
     def least(self) -> float:
         return float(self.lower[:self.n].min(initial=INF))
@@ -200,15 +324,16 @@ class Frontier:
         least = float(self.lower[:n][ok].min())
         keep = np.flatnonzero(~ok)
         m = len(keep)
-        self.cells[:m], self.lower[:m], self.x[:m], self.size[:m] = (self.cells[keep], self.lower[keep],
-                                                                    self.x[keep], self.size[keep])
+        for a in self._arrays():
+            a[:m] = a[keep]
         self.n = m
         return least
 
-    def replace(self, sel, children, lower, x, size, target) -> float:
+    def replace(self, sel, children, lower, x, size, active, target) -> float:
         """Split cells ``sel`` into ``children`` (first halves, then second halves); those proven
         above the target leave. Returns the least bound of the cells that left."""
         k = len(sel)
-        self.cells[sel], self.lower[sel], self.x[sel], self.size[sel] = children[:k], lower[:k], x[:k], size[:k]
-        self._append(children[k:], lower[k:], x[k:], size[k:])
+        for a, r in zip(self._arrays(), (children, lower, x, size, active), strict=True):
+            a[sel] = r[:k]
+        self._append(children[k:], lower[k:], x[k:], size[k:], active[k:])
         return self.drop_above(target)
