@@ -54,6 +54,11 @@ RAY_SUPPORT = 1e-9
 FARKAS_RESIDUAL = 1e-7
 FARKAS_MARGIN = 1e-7
 
+#: The lazy search (kinematics/regions.py): a cone of tangential velocities meets a sector when
+#: they overlap by more than ANGLE_SLACK (radians); velocities whose sign line is zero within
+#: RANK_TOL lie exactly on the sector's boundary.
+ANGLE_SLACK = 1e-12
+
 #: The smallest scale a relative test is taken against (a zero witness velocity has no scale).
 SCALE_FLOOR = 1e-300
 
