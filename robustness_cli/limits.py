@@ -108,6 +108,12 @@ FLOAT_MAX = sys.float_info.max
 #: has about 300,000 maximal patterns.
 MAX_PATTERNS = 1_000_000
 
+#: The fast search lists the maximal patterns (of the paper's model) only while listing them
+#: examines at most this many cells of the velocity arrangement (about 5 s); a scene with more is
+#: searched without listing them (measure/lazy.py). The 50-contact box of benchmarks/scaling.py
+#: needs about 900,000 cells, the 69-contact one 4.7 million (1.4 million patterns).
+ENUMERATION_CELLS = 1_000_000
+
 #: Flats or faces handled in one array, and candidate rays of arrangements (arrangement times
 #: subset of its forms) made at once: the memory of the enumeration's working arrays, apart from
 #: the patterns it keeps.

@@ -63,6 +63,11 @@ def _too_large(count: int, hint: str):
     too_large(count, "maximal virtual-sliding patterns", hint)
 
 
+class EnumerationBudget(ScenarioTooLarge):
+    """An enumeration given a budget of cells (limits.ENUMERATION_CELLS) spent it: the scene has
+    too many patterns to list them all (the fast search then searches without listing them)."""
+
+
 def _packed(mask) -> np.ndarray:
     """Boolean rows (n, m) as one void key per row."""
     b = np.packbits(mask, axis=1)
@@ -103,9 +108,10 @@ class _Patterns:
         return codes[np.argsort(rank[np.concatenate(self.flat_of)], kind="stable")]
 
 
-def paper_maximal(normals, lines, freed, code_of, hint: str):
+def paper_maximal(normals, lines, freed, code_of, hint: str, budget: int | None = None):
     """Maximal patterns of the paper's model; ``normals`` (E, D) and ``lines`` (p, E, D) are the
-    forms of the contacts not in actual sliding. Returns (codes (P, E), cells examined).
+    forms of the contacts not in actual sliding. Returns (codes (P, E), cells examined); past
+    ``budget`` cells examined, EnumerationBudget.
 
     P is maximal exactly when (i) B is every contact whose normal velocity vanishes on L_B (the
     motions with zero normal velocity on B) and whose line velocities do not, (ii) S is the sign
@@ -137,6 +143,9 @@ def paper_maximal(normals, lines, freed, code_of, hint: str):
                 children.append((np.zeros((0, e), dtype=bool), np.zeros(0, dtype=np.intp), np.zeros((0, 1))))
             codes, flat_of, seen = _flat_cells(g, on, slide, cut, code_of)
             visited += seen
+            if budget is not None and visited > budget:
+                raise EnumerationBudget(f"more than {budget:,} cells of the velocity arrangement "
+                                        "(limits.ENUMERATION_CELLS)")
             # flats are ordered as in the unreduced forms: a freed normal counts as vanishing
             # where its contact slides
             found.add(codes, flat_of, (z & ~freed) | (slide & freed))

@@ -290,20 +290,30 @@ def forget_enumerations() -> None:
     _MEMO.clear()
 
 
-def maximal_patterns(model: ContactModel) -> Enumeration:
+def maximal_patterns(model: ContactModel, budget: int | None = None) -> Enumeration:
     """Maximal patterns of a model, remembered by its velocity forms.
 
     The kinematics do not depend on friction or commanded forces, so a friction sweep or a
-    planner's loop enumerates each geometry once.
+    planner's loop enumerates each geometry once. With a ``budget`` of cells examined
+    (flats.EnumerationBudget past it; the paper's model only), a geometry found too large is
+    remembered as such too.
     """
     forms, _ = motion_forms(model)
     key = (forms.tobytes(), forms.shape, model.sliding.tobytes(), model.non_penetration)
     if key in _MEMO:
         en = _MEMO[key]
-        return Enumeration(list(en.feasible), list(en.maximal), [], en.visited, 0)
+        if isinstance(en, tuple):  # (the budget it was found too large for, the error)
+            if budget is not None and budget <= en[0]:
+                raise en[1]
+        else:
+            return Enumeration(list(en.feasible), list(en.maximal), [], en.visited, 0)
     if len(_MEMO) >= _MEMO_SIZE:
         _MEMO.pop(next(iter(_MEMO)))
-    en = maximal_by_flats(model)
+    try:
+        en = maximal_by_flats(model, budget)
+    except flats.EnumerationBudget as exc:
+        _MEMO[key] = (budget, exc)
+        raise
     _MEMO[key] = en
     return Enumeration(list(en.feasible), list(en.maximal), [], en.visited, en.lp_solves)
 
@@ -332,7 +342,7 @@ def maximal_among(feasible, eligible, codes: int = 4) -> list:
     return out
 
 
-def maximal_by_flats(model: ContactModel) -> Enumeration:
+def maximal_by_flats(model: ContactModel, budget: int | None = None) -> Enumeration:
     """The maximal feasible patterns, by linear algebra and no LP (see flats.py).
 
     For a pattern P = (B, S) let L_B be the motions (V, theta_dot) with zero normal velocity at
@@ -358,7 +368,7 @@ def maximal_by_flats(model: ContactModel) -> Enumeration:
     elif model.non_penetration:
         codes, visited = flats.nonpenetrating_maximal(forms[::rs], eligible, lines, code_of, hint)
     else:
-        codes, visited = flats.paper_maximal(normals, lines, freed[eligible], code_of, hint)
+        codes, visited = flats.paper_maximal(normals, lines, freed[eligible], code_of, hint, budget)
     patterns = np.zeros((model.size, len(codes)), dtype=np.int16)  # contact by contact
     patterns[eligible] = codes.T
     maximal = list(zip(*patterns.tolist(), strict=True)) if model.size else [()] * len(codes)

@@ -68,9 +68,9 @@ class PatternSearch:
     local search on the sphere (refine.py) uses :meth:`along` for directions of its own.
     """
 
-    def __init__(self, model: ContactModel):
+    def __init__(self, model: ContactModel, budget: int | None = None):
         self.model = model
-        self.enumeration = maximal_patterns(model)
+        self.enumeration = maximal_patterns(model, budget)  # (flats.EnumerationBudget past the budget)
         self.patterns = list(self.enumeration.maximal)
         self.codes = np.array(self.patterns, dtype=np.int8).reshape(len(self.patterns), model.size)
         self.code_bits = _code_bits(self.codes, 1 + len(model.sectors))  # bit c for code c
