@@ -160,6 +160,10 @@ class LinearProgram:
     def set_col_bounds(self, col: int, lower: float, upper: float) -> None:
         self._h.changeColBounds(int(col), max(lower, -self._inf), min(upper, self._inf))
 
+    def set_costs(self, cols, cost) -> None:
+        cols = np.asarray(cols, dtype=np.int32)
+        self._h.changeColsCost(len(cols), cols, np.asarray(cost, dtype=float))
+
     def set_column(self, col: int, rows, values) -> None:
         for r, v in zip(rows, values, strict=True):
             self._h.changeCoeff(int(r), int(col), float(v))

@@ -37,6 +37,21 @@ class Admission:
         ok[self.sliding] = True
         return ok
 
+    def classes(self, friction) -> np.ndarray:
+        """(contacts, p) int8: the side of zero of each friction component (0 within the slack of
+        :meth:`code_holds`)."""
+        size = np.max(np.abs(friction), axis=1, keepdims=True, initial=0.0)
+        slack = tolerances.FRICTION_SIGN_SLACK * np.maximum(size, self.floor)
+        return (np.asarray(friction) > slack).astype(np.int8) - (np.asarray(friction) < -slack).astype(np.int8)
+
+    def codes_of(self, classes) -> np.ndarray:
+        """(contacts, codes): the codes whose constraint holds for friction on the sides
+        ``classes`` (what :meth:`code_holds` gives for friction of those signs)."""
+        sector = (self.sector_signs[None] * np.asarray(classes)[:, None, :] <= 0).all(axis=2)
+        ok = np.concatenate([(np.asarray(classes) == 0).all(axis=1)[:, None], sector], axis=1)
+        ok[self.sliding] = True
+        return ok
+
     def holds(self, friction, among=None) -> np.ndarray:
         """(patterns, contacts): does each contact's sign constraint hold at ``friction``?"""
         flat = self.flat if among is None else self.flat[among]

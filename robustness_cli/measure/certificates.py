@@ -17,7 +17,7 @@ from .. import tolerances
 INF = float("inf")
 
 
-def _scaled(value, alpha) -> np.ndarray:
+def scaled(value, alpha) -> np.ndarray:
     """value / alpha where alpha is positive (beyond the tolerance), +inf elsewhere."""
     return np.divide(value, alpha, out=np.full(np.shape(alpha), INF), where=alpha > tolerances.CERTIFICATE_ALPHA)
 
@@ -43,7 +43,7 @@ class Certificate:
     def along(self, directions) -> np.ndarray:
         """The bound along each disturbance direction (rows of ``directions``), +inf where
         y_eq . d is not positive."""
-        return _scaled(self.value, directions @ self.y_eq)
+        return scaled(self.value, directions @ self.y_eq)
 
 
 class Certificates:
@@ -109,7 +109,7 @@ class Certificates:
         certificate."""
         if self.size:
             k = self.size - 1
-            s = float(_scaled(self.value[k : k + 1], self.eq[k : k + 1] @ direction)[0])
+            s = float(scaled(self.value[k : k + 1], self.eq[k : k + 1] @ direction)[0])
             if s < INF:
                 bound[_bools(self.cover_bits[k], self.count) & (bound > s)] = s
         return bound
@@ -121,7 +121,7 @@ class Certificates:
         Certificates in increasing order of their bound along the direction; a running OR of
         their rows of bits; each pattern's first certificate by a binary search on it."""
         bound = np.full(self.count, INF)
-        s = _scaled(self.value[: self.size], self.eq[: self.size] @ direction)
+        s = scaled(self.value[: self.size], self.eq[: self.size] @ direction)
         useful = np.flatnonzero(s < INF)
         if not len(useful) or not self.count:
             return bound
@@ -145,6 +145,44 @@ class Certificates:
             hi = np.where(open_ & hit, mid, hi)
             lo = np.where(open_ & ~hit, mid + 1, lo)
         return ranked[lo]
+
+
+class MaskBounds:
+    """Dual bounds applied to sets of patterns given by the codes each contact may take (one bit
+    mask per contact, bit c for code c): a bound holds for such a set when every code it allows
+    at every contact is one the bound admits. The lazy search's regions are such sets."""
+
+    def __init__(self, directions, size: int, codes: int):
+        self.directions = directions
+        self.size = 0
+        self.admits = np.zeros((16, size), dtype=np.int64)
+        self.eq = np.zeros((16, 6))
+        self.value = np.zeros(16)
+        self.bit = 1 << np.arange(codes, dtype=np.int64)
+        self.global_bound = np.full(len(directions), INF)  # bounds that hold for every pattern
+
+    def add(self, cert: Certificate, root) -> None:
+        if self.size == len(self.value):
+            self.admits = np.concatenate([self.admits, np.zeros_like(self.admits)])
+            self.eq = np.concatenate([self.eq, np.zeros_like(self.eq)])
+            self.value = np.concatenate([self.value, np.zeros_like(self.value)])
+        k = self.size
+        self.admits[k] = (cert.admits.astype(np.int64) * self.bit[None, :]).sum(axis=1)
+        self.eq[k], self.value[k] = cert.y_eq, cert.value
+        self.size += 1
+        if not np.any(root & ~self.admits[k]):
+            np.minimum(self.global_bound, cert.along(self.directions), out=self.global_bound)
+
+    def bound(self, masks, direction) -> float:
+        """The least bound along ``direction`` (R^(-1/2) l) that holds for the set ``masks``."""
+        if not self.size:
+            return INF
+        s = scaled(self.value[: self.size], self.eq[: self.size] @ direction)
+        near = np.flatnonzero(s < INF)
+        if not len(near):
+            return INF
+        covers = ~np.any(np.asarray(masks)[None, :] & ~self.admits[near], axis=1)
+        return float(np.min(s[near][covers], initial=INF))
 
 
 def _bit_columns(bools, words) -> np.ndarray:

@@ -108,10 +108,10 @@ class ForceModel:
             return ForceSolution(INF)
         return ForceSolution(-INF)
 
-    def at(self, where: str, zeta: float):
-        """A solution with zeta fixed (for a least-friction model: the one with the least
-        friction), or None when there is none."""
-        self._set_zeta(zeta, zeta)
+    def at(self, where: str, zeta: float, upper: float | None = None):
+        """A solution with zeta fixed, or between ``zeta`` and ``upper`` when that is given (for
+        a least-friction model: the one with the least friction), or None when there is none."""
+        self._set_zeta(zeta, zeta if upper is None else upper)
         sol = self.lp.solve(where)
         return sol.x if sol.status == OPTIMAL else None
 
@@ -352,8 +352,8 @@ class ColumnForceLP(ForceModel):
             # w_i = least_friction[i] for the columns of contact i
             owner, vectors = self.layout.owner, self.layout.vectors
             normal = model.normal[owner]
-            tangential = vectors - np.sum(vectors * normal, axis=1)[:, None] * normal
-            cost[:nk] = -np.asarray(least_friction, dtype=float)[owner] * np.linalg.norm(tangential, axis=1)
+            self._tangential = np.linalg.norm(vectors - np.sum(vectors * normal, axis=1)[:, None] * normal, axis=1)
+            cost[:nk] = -np.asarray(least_friction, dtype=float)[owner] * self._tangential
         else:
             cost[nk] = 1.0
         a, rhs = self.layout.matrix.copy(), self.layout.rhs
@@ -362,6 +362,12 @@ class ColumnForceLP(ForceModel):
         self.p = model.line_count
         self._codes = {int(i): FREE for i in np.flatnonzero(~model.sliding)}
         self._open = np.ones(nk, dtype=bool)  # columns whose upper bound is infinite now
+
+    def set_weights(self, least_friction) -> None:
+        """New weights per contact of a least-friction model's objective."""
+        nk = self.layout.size
+        cost = -np.asarray(least_friction, dtype=float)[self.layout.owner] * self._tangential
+        self.lp.set_costs(np.arange(nk), cost)
 
     @staticmethod
     def applies(model: ContactModel) -> bool:
