@@ -38,7 +38,18 @@ LAYOUTS = {
     40: ([("floor", 2, -1, 4), ("wall", 0, 1, 4), ("side", 1, 1, 2)],
          "floor, wall 4 x 4, wall 2 x 2 + centroid, 3 fingers"),
     50: ([("floor", 2, -1, 4), ("wall", 0, 1, 4), ("side", 1, 1, 4)], "floor, two walls 4 x 4, 2 fingers"),
+    69: ([("floor", 2, -1, 5), ("wall", 0, 1, 5), ("side", 1, 1, 4)], "floor, wall 5 x 5, wall 4 x 4, 3 fingers"),
+    100: ([("floor", 2, -1, 6), ("wall", 0, 1, 6), ("side", 1, 1, 5)], "floor, wall 6 x 6, wall 5 x 5, 3 fingers"),
 }
+
+
+FINGERS = [([-1, 0.2, 0.5], [1, 0, 0]), ([-1, -0.4, 0.3], [1, 0, 0]), ([0.3, -1, 0.6], [0, 1, 0])]
+
+
+def _fingers(count: int) -> list:
+    """Force fingers (5 N) on the faces x = -1 and y = -1, opposite the walls."""
+    return [{"name": f"finger{i + 1}", "position": p, "normal": n, "touches": "finger", "mode": "force",
+             "normal_force": 5.0} for i, (p, n) in enumerate(FINGERS[:count])]
 
 
 def box_scenario(contacts: int, friction: float = 0.8) -> dict:
@@ -46,14 +57,17 @@ def box_scenario(contacts: int, friction: float = 0.8) -> dict:
     cs = []
     for name, axis, side, k in LAYOUTS[contacts][0]:
         cs += _face(name, axis, side, k)
-    fingers = contacts - len(cs)
-    finger_spots = [([-1, 0.2, 0.5], [1, 0, 0], "force"), ([-1, -0.4, 0.3], [1, 0, 0], "force"),
-                    ([0.3, -1, 0.6], [0, 1, 0], "force")]
-    for i in range(max(0, fingers)):
-        p, n, mode = finger_spots[i]
-        c = {"name": f"finger{i + 1}", "position": p, "normal": n, "touches": "finger", "mode": mode}
-        if mode == "force":
-            c["normal_force"] = 5.0
-        cs.append(c)
+    cs += _fingers(max(0, contacts - len(cs)))
     return {"name": f"box-{contacts}", "object": {"box": [2, 2, 2], "mass": 1},
             "friction": friction, "contacts": cs[:contacts]}
+
+
+def corner_box(grids, centroids: bool = False, fingers: int = 3, friction: float = 0.8) -> dict:
+    """The same cube against the floor and the two walls with grids (floor, wall, side) of k x k
+    contacts (and the centroid of a 2 x 2 face, with ``centroids``), and ``fingers`` fingers."""
+    cs = []
+    for (name, axis, side), k in zip([("floor", 2, -1), ("wall", 0, 1), ("side", 1, 1)], grids, strict=True):
+        cs += _face(name, axis, side, k, centroid=centroids)
+    cs += _fingers(fingers)
+    return {"name": f"corner-box-{len(cs)}", "object": {"box": [2, 2, 2], "mass": 1}, "friction": friction,
+            "contacts": cs}
