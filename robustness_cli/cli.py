@@ -111,7 +111,8 @@ set_option = click.option("--set", "sets", multiple=True, metavar="PATH=VALUE",
               help="paper (default): with the static-friction constraints; no-static-friction: the "
                    "earlier measure of the paper's reference [10].")
 @click.option("--search", type=click.Choice(SEARCHES), default=None,
-              help="fast (default) or exhaustive (Steps 1 to 4 of Section IV-B as written).")
+              help="fast (default), exhaustive (Steps 1 to 4 of Section IV-B as written) or lazy (fast "
+                   "without listing the patterns; fast takes it by itself for scenes with too many).")
 @click.option("--exhaustive", is_flag=True, help="Same as --search exhaustive.")
 @set_option
 @click.option("--json", "json_path", metavar="PATH", help="Write the result as JSON ('-' for standard output).")
@@ -151,6 +152,11 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
     result = api.evaluate(sc, method, search)
     check = sensitivity.unbounded_check(sc, result)
     sens = sensitivity.basis_sensitivity(sc, angles, method, search, known=result) if angles else None
+    if result.search == "lazy" and (refine_on or bracket_options):
+        # both search the patterns' list, which a scene searched lazily has too many of to make
+        click.echo("note: --certify and --refine are not available for a scene searched without listing its "
+                   "patterns (too many of them; the value above is the paper's)", err=True)
+        refine_on, bracket_options = False, None
     refined = refine.refine(result, refine_budget) if refine_on else None
     bracket = certify.certify(result, *bracket_options) if bracket_options else None
     to_stdout = files.is_stdout(json_path) or files.is_stdout(csv_path)
@@ -185,7 +191,7 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
                    "Adds to the scenario's sweep: block, replacing a parameter of the same path.")
 @click.option("--method", "methods", multiple=True, metavar="METHOD[,METHOD]",
               help="paper, no-static-friction, or all (repeatable): one row per point and method.")
-@click.option("--search", type=click.Choice(SEARCHES), default=None, help="fast (default) or exhaustive.")
+@click.option("--search", type=click.Choice(SEARCHES), default=None, help="fast (default), exhaustive or lazy.")
 @click.option("-o", "--output", "out", default="-", metavar="PATH", show_default=True,
               help="The CSV, one row per point and method, each written as soon as it is done.")
 @click.option("--jsonl", metavar="PATH", help="Also write the rows as JSON lines.")

@@ -221,8 +221,12 @@ def summary(result: Result, scenario=None) -> str:
         lines.append(f"  critical    direction {result.critical_direction} of {len(result.model.directions)}: "
                      f"{direction_words(vec)}  l = ({', '.join(f'{x:.3g}' for x in vec)})")
         lines.append(f"  pattern     {result.pattern_words}")
-    lines.append(f"  patterns    {c.get('patterns_visited', 0)} visited, {c.get('kinematically_feasible', 0)} "
-                 f"kinematically feasible, {c.get('maximal_patterns', 0)} maximal")
+    if "search_nodes" in c:  # the lazy search lists no pattern
+        lines.append(f"  patterns    not listed: {c['search_nodes']} regions of motions searched, "
+                     f"{c.get('kinematically_feasible', 0)} patterns met")
+    else:
+        lines.append(f"  patterns    {c.get('patterns_visited', 0)} visited, {c.get('kinematically_feasible', 0)} "
+                     f"kinematically feasible, {c.get('maximal_patterns', 0)} maximal")
     lines.append(f"  LP solves   {c.get('lp_solves', 0)} ({c.get('kinematic_lp_solves', 0)} kinematic, "
                  f"{c.get('force_lp_solves', 0)} force)")
     lines.append(f"  time        {result.seconds:.3f} s")

@@ -19,7 +19,7 @@ from ..contact_model import ContactModel
 from ..patterns import FREE
 from .certificates import Certificate, Certificates
 from .exhaustive import exhaustive
-from .fast import fast
+from .fast import fast, lazy
 from .force_lp import ColumnForceLP, ColumnLayout, ForceLP, ForceModel, ForceSolution, force_lp
 from .relaxed import relaxed
 from .result import Cell, PatternRow, Result, in_units_of
@@ -41,6 +41,8 @@ def evaluate(model: ContactModel, method: str = "paper", search: str = "fast") -
         res = relaxed(lp_model, search)
     elif search == "exhaustive":
         res = exhaustive(lp_model)
+    elif search == "lazy":
+        res = lazy(lp_model)
     else:
         res = fast(lp_model)
     res = in_units_of(res, model)

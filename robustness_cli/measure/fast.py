@@ -13,14 +13,19 @@
   direction (scaled); directions are taken in the order of these bounds.
 - Once Z <= 0 and some pattern holds the object with no disturbance, every remaining direction
   is at least 0 >= Z: the search ends.
+- A scene whose maximal patterns are too many to list (limits.ENUMERATION_CELLS) is searched
+  by the lazy search (lazy.py), which makes only the sets of patterns its branch and bound needs.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .. import limits
 from ..contact_model import ContactModel
+from ..kinematics import EnumerationBudget
 from ..tolerances import value_slack
+from .lazy import LazySearch
 from .result import PatternRow, Result, enumeration_counts, result_of
 from .search import PatternSearch
 
@@ -28,8 +33,28 @@ INF = float("inf")
 
 
 def fast(model: ContactModel) -> Result:
-    """Eq. (33) over the model's direction set with the fast search."""
-    ps = PatternSearch(model)
+    """Eq. (33) over the model's direction set with the fast search: over the maximal patterns,
+    listed, unless listing them would take more than limits.ENUMERATION_CELLS cells,
+    in which case the lazy search (the paper's model; limits.MAX_PATTERNS is still the guard of
+    what is listed)."""
+    try:
+        ps = PatternSearch(model, None if model.non_penetration else limits.ENUMERATION_CELLS)
+    except EnumerationBudget:
+        return lazy(model)
+    counts = enumeration_counts(ps.enumeration)
+    counts["force_lp_solves"] = ps.force_lp_solves
+    return _result(ps, "fast", counts)
+
+
+def lazy(model: ContactModel) -> Result:
+    """Eq. (33) over the model's direction set with the lazy search (lazy.py): no pattern is
+    enumerated."""
+    return _result(LazySearch(model), "lazy", None)
+
+
+def _result(ps, search: str, counts) -> Result:
+    """Eq. (33) with a search over patterns (PatternSearch or LazySearch), as a Result."""
+    model = ps.model
     n = len(model.directions)
     eq_pattern = ps.equilibrium_pattern
     values = np.full(n, -INF)
@@ -58,9 +83,11 @@ def fast(model: ContactModel) -> Result:
         for i in remaining:  # never searched: at least 0, the value of the equilibrium
             values[i] = max(values[i], 0.0)
 
-    counts = enumeration_counts(ps.enumeration)
-    counts["force_lp_solves"] = ps.force_lp_solves
-    counts["lp_solves"] = ps.lp_solves
+    if counts is None:
+        counts = ps.counts()
+    else:
+        counts["force_lp_solves"] = ps.force_lp_solves
+        counts["lp_solves"] = ps.lp_solves
     minimax = z if n else INF
     pattern, forces = None, None
     if crit is not None and minimax < INF and crit in witness:
@@ -68,8 +95,9 @@ def fast(model: ContactModel) -> Result:
         pattern = ps.patterns[found.pattern] if found.pattern is not None else None
         forces = ps.lp.contact_forces(found.x) if found.x is not None else None
     rows = [PatternRow(None, "relaxed", None, ps.relaxed_equilibrium, ps.relaxed_cells)]
-    rows += [PatternRow(p, "feasible", True, ps.equilibrium_of.get(j), ps.cells[j]) for j, p in enumerate(ps.patterns)]
-    return result_of(method="paper", search="fast", model=model, minimax=minimax,
+    rows += [PatternRow(p, "feasible", search == "fast" or None, ps.equilibrium_of.get(j), ps.cells[j])
+             for j, p in enumerate(ps.patterns)]
+    return result_of(method="paper", search=search, model=model, minimax=minimax,
                      equilibrium=eq_pattern is not None, critical_direction=crit, critical_pattern=pattern,
                      critical_forces=forces, direction_values=values, direction_exact=exact, counts=counts,
                      pattern_rows=rows)

@@ -9,7 +9,7 @@ from . import fields, spec
 from .data import Settings
 
 METHODS = ("paper", "no-static-friction")
-SEARCHES = ("fast", "exhaustive")
+SEARCHES = ("fast", "exhaustive", "lazy")
 DIRECTION_SETS = ("paper76", "axes")
 FRICTION_MODELS = {"paper": {}, "refined": {"sliding_sectors": 6, "non_penetration": True,
                                             "tangent_rotation_deg": 10.0}}
@@ -22,7 +22,9 @@ SETTINGS = spec.Table("settings", "The settings of the measure; every key is opt
     "scaling": spec.Either((spec.Choice(("inertia",)), spec.Vector(6), spec.Matrix(6, 6)),
                            "R of eq. (24): inertia (default), 6 diagonal entries or a 6 x 6 SPD matrix"),
     "method": spec.Choice(METHODS, "paper (default) or no-static-friction (the earlier measure of reference [10])"),
-    "search": spec.Choice(SEARCHES, "fast (default) or exhaustive (Steps 1 to 4 of Section IV-B)"),
+    "search": spec.Choice(SEARCHES, "fast (default), exhaustive (Steps 1 to 4 of Section IV-B) or lazy (the "
+                          "fast search without listing the patterns, which fast itself takes for scenes with "
+                          "too many)"),
     "tangent_rotation_deg": spec.Number("turns every contact's tangent basis about its normal, degrees"),
     "friction_model": spec.Choice(tuple(FRICTION_MODELS), "paper (default), or refined: sliding_sectors 6, "
                                   "non_penetration, tangent_rotation_deg 10"),
