@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import invoke, model_of, paper_path, paper_result, scenario, schema_errors, strict_json
+from conftest import invoke, model_of, paper_path, paper_result, random_box, scenario, schema_errors, strict_json
 
 from robustness_cli import evaluate, kinematics, limits, measure
 from robustness_cli.kinematics.regions import RegionSpace
@@ -60,6 +60,47 @@ def test_lazy_equals_the_fast_search_on_the_scaling_boxes(contacts):
 def test_lazy_equals_the_exhaustive_search_on_the_smallest_box():
     sc = scenario(box_scenario(5))
     same(evaluate(sc, search="lazy"), evaluate(sc, search="exhaustive"))
+
+
+#: Random boxes (conftest.random_box) where a relaxation capped at Z had every point above the cap:
+#: its patterns must not be dropped (an unbounded direction, a value of -4.6 without equilibrium).
+CAPPED_ABOVE = [
+    {"name": "test-box", "object": {"box": [1.0, 1.0, 1.0], "mass": 1.0}, "gravity": [0.0, 0.0, -9.8],
+     "friction": 0.9,
+     "settings": {"cone_edges": 8, "directions": "paper76", "tangent_rotation_deg": 79.95048097481576},
+     "contacts": [
+         {"name": "c0", "position": [0.32342092931846933, 0.5, -0.218588075086511], "normal": [0.0, -1.0, 0.0]},
+         {"name": "c1", "position": [0.3162498580807743, -0.5, 0.03004882274022802], "normal": [0.0, 1.0, 0.0]},
+         {"name": "c2", "position": [0.2098273205737634, 0.5, 0.045230382488575915], "normal": [0.0, -1.0, 0.0],
+          "touches": "finger", "mode": "position"},
+     ]},
+    {"name": "test-box", "object": {"box": [1.0, 1.0, 1.0], "mass": 1.0}, "gravity": [0.0, 0.0, -9.8],
+     "friction": 1.4,
+     "settings": {"cone_edges": 8, "directions": "axes", "tangent_rotation_deg": 82.22127192841765},
+     "contacts": [
+         {"name": "c0", "position": [-0.1945380838323295, -0.38157574073488376, -0.5], "normal": [0.0, 0.0, 1.0],
+          "touches": "finger", "mode": "force", "normal_force": 3.0},
+         {"name": "c1", "position": [-0.4267484181247114, -0.15758167839895765, -0.5], "normal": [0.0, 0.0, 1.0],
+          "touches": "finger", "mode": "position"},
+         {"name": "c2", "position": [0.446169956946712, -0.4462220874292585, 0.5], "normal": [0.0, 0.0, -1.0]},
+         {"name": "c3", "position": [-0.09695254598882819, 0.5, -0.47455690709432763], "normal": [0.0, -1.0, 0.0]},
+     ]},
+]
+
+
+@pytest.mark.parametrize("data", CAPPED_ABOVE)
+def test_lazy_equals_the_exhaustive_search_where_every_point_is_above_the_cap(data):
+    sc = scenario(data)
+    same(evaluate(sc, search="lazy"), evaluate(sc, search="exhaustive"))
+
+
+def test_lazy_equals_the_fast_search_on_random_boxes():
+    rng = np.random.default_rng(7)
+    for _ in range(12):
+        data = random_box(rng, {"directions": "axes"})
+        data["friction"] = float(rng.choice([0.2, 0.9, 1.4]))
+        sc = scenario(data)
+        same(evaluate(sc, search="lazy"), evaluate(sc, search="fast"))
 
 
 def test_an_unbounded_box_in_a_corner_is_unbounded_lazily_too():

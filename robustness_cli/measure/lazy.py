@@ -348,6 +348,16 @@ class LazyDirection:
                 return [(INF, c) for c in ps.split(region, masks, np.ones((ps.model.size, 1), dtype=np.int8))]
             sol = self._relax(masks)
         v, x, capped = sol.value, sol.x, sol.capped
+        friction = ps.lp.friction(x) if x is not None else None
+        if x is None and v == INF:
+            # unbounded, and every point above the cap: the least-friction one at zeta >= Z
+            ps.probe_lp.set_pattern(ps.relaxation(masks))
+            ps.probe_lp.set_direction(self.d)
+            x = ps.probe_lp.at(f"the least-friction point of a relaxation, direction {self.label}", self.z, INF)
+            v, capped = self.z, True
+            if x is None:  # (rounding) cut it anyway
+                return [(INF, c) for c in ps.split(region, masks, np.ones((ps.model.size, 1), dtype=np.int8))]
+            friction = ps.probe_lp.friction(x)
         if capped:
             bound = INF  # at the cap: the region's bound is not known, only that it reaches v
         if root:
@@ -356,7 +366,7 @@ class LazyDirection:
                 ps.relaxed_cells[self.label] = Cell(v, capped)
         if x is None or not beats(v, self.best):
             return []
-        classes = ps.admission.classes(ps.lp.friction(x))
+        classes = ps.admission.classes(friction)
         pattern, conflict = ps.admit(region, masks, classes)
         if pattern is not None:
             self._attain(v, pattern, x, Cell(v, capped, "relaxation"))
