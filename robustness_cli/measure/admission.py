@@ -6,6 +6,8 @@ import numpy as np
 
 from .. import tolerances
 
+BITS_FROM = 2048  # patterns from which the tests go through rows of bits
+
 
 class Admission:
     """The sign constraints of a list of patterns, tested at once against friction components."""
@@ -22,6 +24,28 @@ class Admission:
         # into code_holds(...).ravel(), in the smallest type that indexes it
         index = np.int16 if model.size * self.width <= np.iinfo(np.int16).max else np.int32
         self.flat = (np.arange(model.size, dtype=index) * index(self.width))[None, :] + self.codes.astype(index)
+        self._bits = None  # (contacts, codes, words): bit j set where pattern j has that code, when asked for
+
+    def _with_code(self) -> np.ndarray:
+        if self._bits is None:
+            count, m = self.codes.shape
+            packed = np.zeros((m, self.width, -(-count // 64) * 8), dtype=np.uint8)
+            for c in range(self.width):
+                packed[:, c, : -(-count // 8)] = np.packbits(self.codes.T == c, axis=1, bitorder="little")
+            self._bits = packed.view(np.uint64)
+        return self._bits
+
+    def admitted(self, friction) -> np.ndarray:
+        """(patterns,) bool: whose sign constraints hold at ``friction``; as :meth:`holds`, but
+        through rows of bits per contact and code (for many patterns)."""
+        count = len(self.codes)
+        if not count:
+            return np.zeros(0, dtype=bool)
+        ok = self.code_holds(friction)
+        bits = self._with_code()
+        per_contact = np.bitwise_or.reduce(np.where(ok[:, :, None], bits, np.uint64(0)), axis=1)
+        words = np.bitwise_and.reduce(per_contact, axis=0)
+        return np.unpackbits(words.view(np.uint8), count=count, bitorder="little").view(bool)
 
     def code_holds(self, friction) -> np.ndarray:
         """(contacts, codes): does code c's constraint hold at contact i's friction components?
@@ -59,6 +83,9 @@ class Admission:
 
     def all(self, friction, among=None) -> np.ndarray:
         """Every pattern (of ``among``, default all) whose sign constraints hold, in order."""
+        if len(self.codes) > BITS_FROM and (among is None or len(among) > BITS_FROM):
+            yes = self.admitted(friction)
+            return np.flatnonzero(yes) if among is None else np.asarray(among)[yes[among]]
         hit = np.flatnonzero(self.holds(friction, among).all(axis=1))
         return hit if among is None else np.asarray(among)[hit]
 
