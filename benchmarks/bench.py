@@ -20,14 +20,16 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
 import certify_bench  # noqa: E402
-from scaling import LAYOUTS, box_scenario  # noqa: E402
+from scaling import LAYOUTS, box_scenario, corner_box  # noqa: E402
 
-from robustness_cli import contact_model, kinematics, measure, scenario  # noqa: E402
+from robustness_cli import contact_model, kinematics, limits, measure, scenario  # noqa: E402
 from robustness_cli.tolerances import values_equal  # noqa: E402
 
 PAPER = [
@@ -99,29 +101,86 @@ EARLIER = {5: (28, 6.701164073317954), 10: (600, 6.702912986009995), 15: (2214, 
            50: (297246, float("inf"))}
 
 
+#: the targets of the scaling table (seconds for one value), by contacts
+TARGETS = {30: 1.5, 50: 5.0, 69: 60.0, 100: 60.0}
+
+
 def _scaling_row(conn, n):
-    """One row of the scaling table in a fresh process: enumeration, then the search, then the
-    process's peak resident set."""
+    """One row of the scaling table in a fresh process: the listing of maximal patterns within
+    limits.ENUMERATION_CELLS (or the part of it spent before the lazy search takes over), then
+    the search (eq. 33, the default search), then the process's peak resident set."""
     m = contact_model.build(scenario.validate(box_scenario(n)))
     t = time.perf_counter()
-    kinematics.maximal_patterns(m)
+    try:
+        kinematics.maximal_patterns(m.dimensionless(), limits.ENUMERATION_CELLS)
+    except kinematics.EnumerationBudget:
+        pass
     t_enum = time.perf_counter() - t
     t = time.perf_counter()
-    r = measure.evaluate(m, "paper", "fast")  # the enumeration is remembered: this is the search
+    r = measure.evaluate(m, "paper", "fast")  # the listing (or its failure) is remembered: this is the search
     t_search = time.perf_counter() - t
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # kB on Linux
-    conn.send((r.status, r.minimax, dict(r.counts), t_enum, t_search, rss))
+    conn.send((r.status, r.minimax, r.search, dict(r.counts), t_enum, t_search, rss))
+
+
+def in_fresh_process(target, *args, timeout=None):
+    """What ``target(conn, *args)`` sends, run in a fresh (spawned) process; None after ``timeout``."""
+    ctx = mp.get_context("spawn")
+    parent, child = ctx.Pipe(duplex=False)
+    p = ctx.Process(target=target, args=(child, *args))
+    p.start()
+    got = parent.recv() if parent.poll(timeout) else None
+    p.terminate()
+    p.join()
+    return got
 
 
 def scaling_row(n):
-    """(status, value, counts, enumeration s, search s, peak RSS in MB) of the scaling box of n contacts."""
-    ctx = mp.get_context("spawn")
-    parent, child = ctx.Pipe(duplex=False)
-    p = ctx.Process(target=_scaling_row, args=(child, n))
-    p.start()
-    got = parent.recv()
-    p.join()
-    return got
+    """(status, value, search, counts, enumeration s, search s, peak RSS in MB) of the box of n contacts."""
+    return in_fresh_process(_scaling_row, n)
+
+
+def _searched(conn, data, path, overrides, search):
+    """One evaluation in a fresh process: (status, value, search, counts, seconds, direction values,
+    which are exact, peak RSS in MB)."""
+    sc = scenario.validate(data) if data is not None else scenario.load(path, overrides)
+    m = contact_model.build(sc)
+    t = time.perf_counter()
+    r = measure.evaluate(m, "paper", search)
+    dt = time.perf_counter() - t
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    conn.send((r.status, r.minimax, r.search, dict(r.counts), dt, list(r.direction_values),
+               list(r.direction_exact), rss))
+
+
+def lazy_against_listed(timeout):
+    """The lazy search against the fast search over the listed patterns on scenes both can search."""
+    cases = [(f"box {n} ({LAYOUTS[n][1]})", box_scenario(n), None, ()) for n in (5, 10, 15, 40, 50)]
+    cases += [("corner box 2 x 2 + centroid, 3 fingers, friction 0.8", corner_box((2, 2, 2), True), None, ()),
+              ("corner box 2 x 2 + centroid, 3 fingers, friction 1.2", corner_box((2, 2, 2), True, friction=1.2),
+               None, ())]
+    cases += [(label, None, ROOT / "scenarios" / "paper" / path, overrides) for label, path, overrides in PAPER]
+    can = ROOT / "scenarios" / "meshes" / "can-held.yaml"
+    cases += [("can, 24 sides (27 contacts)", None, can, ()),
+              ("can, 48 sides (51 contacts)", None, can, [("object.mesh.file", "can48.obj")])]
+    rows = []
+    for label, data, path, overrides in cases:
+        kinematics.forget_enumerations()
+        listed = in_fresh_process(_searched, data, path, list(overrides), "fast", timeout=timeout)
+        lazy = in_fresh_process(_searched, data, path, list(overrides), "lazy", timeout=timeout)
+        if listed is None or lazy is None:
+            rows.append([label, "-" if listed is None else fmt(listed[1]), "-" if lazy is None else fmt(lazy[1]),
+                         "-", "-", "-", "-", f"> {timeout:.0f} s" if lazy is None else "-", "-"])
+            continue
+        both = np.asarray(listed[6]) & np.asarray(lazy[6])
+        pairs = zip(np.asarray(listed[5])[both], np.asarray(lazy[5])[both], strict=True)
+        same_dirs = all(values_equal(a, b) for a, b in pairs)
+        same = listed[0] == lazy[0] and values_equal(listed[1], lazy[1])
+        rows.append([label, fmt(listed[1]), fmt(lazy[1]), "yes" if same else "NO",
+                     f"{'yes' if same_dirs else 'NO'} ({int(both.sum())})", listed[3]["lp_solves"],
+                     lazy[3]["lp_solves"], f"{listed[4]:.2f}", f"{lazy[4]:.2f}"])
+        print(rows[-1], flush=True)
+    return rows
 
 
 def machine():
@@ -273,30 +332,48 @@ def main():
     rows = []
     gave_up = args.quick
     for n in sorted(LAYOUTS):
-        status, value, counts, t_enum, t_search, rss = scaling_row(n)
-        ex = None if gave_up else exhaustive_with_timeout(args.timeout, data=box_scenario(n))
+        status, value, route, counts, t_enum, t_search, rss = scaling_row(n)
+        ex = None if gave_up or n > 30 else exhaustive_with_timeout(args.timeout, data=box_scenario(n))
         if ex is None:
             # a larger scenario's exhaustive search takes longer still: not attempted
-            ex_cells = ["not run" if args.quick else f"> {args.timeout:.0f} s", "-", "-"]
+            ex_cells = ["not run" if args.quick or n > 30 else f"> {args.timeout:.0f} s", "-", "-"]
             gave_up = True
         else:
             ex_cells = [ex[2], f"{ex[3]:.2f}", "yes" if ex[0] == status and values_equal(ex[1], value) else "NO"]
         earlier_count, earlier_value = EARLIER.get(n, (None, None))
         earlier = "-" if earlier_count is None else (
             "yes" if earlier_count == counts["maximal_patterns"] and values_equal(earlier_value, value) else "NO")
-        rows.append([n, LAYOUTS[n][1], counts["maximal_patterns"], counts["patterns_visited"], fmt(value),
-                     counts["lp_solves"], f"{t_enum:.2f}", f"{t_search:.2f}", f"{t_enum + t_search:.2f}",
-                     f"{rss:.0f}", *ex_cells, earlier])
+        total = t_enum + t_search
+        target = TARGETS.get(n)
+        listed = route == "fast"
+        rows.append([n, LAYOUTS[n][1], route, counts["maximal_patterns"] if listed else "not listed",
+                     counts["patterns_visited"] if listed else f"{counts['search_nodes']} regions", fmt(value),
+                     counts["lp_solves"], f"{t_enum:.2f}", f"{t_search:.2f}", f"{total:.2f}",
+                     "-" if target is None else f"{target:g} s ({total / target:.2f})", f"{rss:.0f}", *ex_cells,
+                     earlier])
         print(rows[-1], flush=True)
     show(["## Scaling with the number of contacts", "",
-          "A 2 x 2 x 2 cube on a floor against one or two walls, faces sampled by 2 x 2 (plus centroid), "
-          "3 x 3 or 4 x 4 grids, fingers in force mode; friction 0.8 (benchmarks/scaling.py). Each row runs "
-          "in a fresh process: the enumeration of maximal patterns, then the search (eq. 33 over them), and "
-          "the process's peak resident set (imports included). 'Earlier' compares the maximal patterns and "
-          "the value with those of the earlier enumeration (version c455213).", "",
-          *table(["contacts", "layout", "maximal patterns", "cells examined", "value", "fast LPs",
-                  "enumeration s", "search s", "fast s", "peak RSS MB", "exhaustive LPs", "exhaustive s",
-                  "same value", "same as earlier"], rows)])
+          "A 2 x 2 x 2 cube on a floor against one or two walls, faces sampled by grids of 2 x 2 (plus "
+          "centroid) to 6 x 6 contacts, fingers in force mode; friction 0.8 (benchmarks/scaling.py). Each row "
+          "runs in a fresh process with the default search: the listing of the maximal patterns within "
+          "limits.ENUMERATION_CELLS cells (for a scene past it, the part of the listing spent before the lazy "
+          "search takes over), then the search (eq. 33), and the process's peak resident set (imports "
+          "included). 'Target' is the issue's time for one value and the ratio of the total to it; 'earlier' "
+          "compares the maximal patterns and the value with those of the earlier enumeration (version c455213).",
+          "",
+          *table(["contacts", "layout", "search", "maximal patterns", "cells examined (listed) or regions searched",
+                  "value", "LPs", "listing s", "search s", "total s", "target (ratio)", "peak RSS MB",
+                  "exhaustive LPs", "exhaustive s", "same value", "same as earlier"], rows)])
+
+    # 4b. the lazy search against the listed patterns
+    rows = lazy_against_listed(min(args.timeout, 300.0))
+    show(["## The lazy search against the listed patterns", "",
+          "`--search lazy` (no pattern listed, measure/lazy.py) and the fast search over the listed maximal "
+          "patterns on scenes both can search, each run in a fresh process (limited to 300 s). 'Same "
+          "directions' compares the values of the directions both searched exactly (how many in brackets).",
+          "",
+          *table(["scenario", "listed value", "lazy value", "same value", "same directions", "listed LPs",
+                  "lazy LPs", "listed s", "lazy s"], rows)])
 
     # 5. the minimum over every direction: --certify on the paper's scenarios
     limit = 5.0 if args.quick else 60.0
