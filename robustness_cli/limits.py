@@ -114,6 +114,12 @@ MAX_PATTERNS = 1_000_000
 #: needs about 900,000 cells, the 69-contact one 4.7 million (1.4 million patterns).
 ENUMERATION_CELLS = 1_000_000
 
+#: A scene of at least LAZY_FIRST_CONTACTS contacts not in actual sliding is first searched
+#: without a list of patterns while every direction is unbounded (such a scene needs one pattern
+#: per direction), for at most LAZY_FIRST_NODES regions of motions; then as any other.
+LAZY_FIRST_CONTACTS = 40
+LAZY_FIRST_NODES = 500
+
 #: Flats or faces handled in one array, and candidate rays of arrangements (arrangement times
 #: subset of its forms) made at once: the memory of the enumeration's working arrays, apart from
 #: the patterns it keeps.

@@ -129,6 +129,25 @@ def test_the_fast_search_searches_lazily_past_its_budget(monkeypatch):
     assert len(kinematics.maximal_patterns(m).maximal) == listed.counts["maximal_patterns"]  # no budget: listed
 
 
+def test_a_large_scene_is_first_searched_lazily_while_every_direction_is_unbounded(monkeypatch):
+    """limits.LAZY_FIRST_CONTACTS and LAZY_FIRST_NODES: an unbounded scene is done lazily; a finite
+    one, or one past the budget of regions, is listed (the LPs of the lazy start counted)."""
+    wedged = scenario(corner_box((2, 2, 2), centroids=True, friction=1.2))
+    finite = scenario(box_scenario(10))
+    listed_wedged, listed_finite = evaluate(wedged), evaluate(finite)
+    assert (listed_wedged.search, listed_finite.search) == ("fast", "fast")
+    monkeypatch.setattr(limits, "LAZY_FIRST_CONTACTS", 5)
+    first = evaluate(wedged)
+    assert first.search == "lazy" and first.status == "unbounded"
+    started = evaluate(finite)
+    assert started.search == "fast" and started.counts["lazy_start_lp_solves"] > 0
+    assert started.minimax == listed_finite.minimax
+    assert started.counts["lp_solves"] == listed_finite.counts["lp_solves"] + started.counts["lazy_start_lp_solves"]
+    monkeypatch.setattr(limits, "LAZY_FIRST_NODES", 1)
+    over = evaluate(wedged)
+    assert over.search == "fast" and over.status == "unbounded" and over.counts["lazy_start_lp_solves"] > 0
+
+
 def test_the_limit_on_patterns_still_guards_the_listing(monkeypatch):
     monkeypatch.setattr(limits, "MAX_PATTERNS", 100)
     kinematics.forget_enumerations()

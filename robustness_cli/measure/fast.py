@@ -14,7 +14,8 @@
 - Once Z <= 0 and some pattern holds the object with no disturbance, every remaining direction
   is at least 0 >= Z: the search ends.
 - A scene whose maximal patterns are too many to list (limits.ENUMERATION_CELLS) is searched
-  by the lazy search (lazy.py), which makes only the sets of patterns its branch and bound needs.
+  by the lazy search (lazy.py), which makes only the sets of patterns its branch and bound needs;
+  so is, first, a large scene while every direction is unbounded (see fast()).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from .. import limits
 from ..contact_model import ContactModel
 from ..kinematics import EnumerationBudget
 from ..tolerances import value_slack
-from .lazy import LazySearch
+from .lazy import LazySearch, OverBudget
 from .result import PatternRow, Result, enumeration_counts, result_of
 from .search import PatternSearch
 
@@ -34,26 +35,44 @@ INF = float("inf")
 
 def fast(model: ContactModel) -> Result:
     """Eq. (33) over the model's direction set with the fast search: over the maximal patterns,
-    listed, unless listing them would take more than limits.ENUMERATION_CELLS cells,
-    in which case the lazy search (the paper's model; limits.MAX_PATTERNS is still the guard of
-    what is listed)."""
+    listed, unless listing them would take more than limits.ENUMERATION_CELLS cells, in which
+    case the lazy search (the paper's model; limits.MAX_PATTERNS is still the guard of what is
+    listed). A scene of at least limits.LAZY_FIRST_CONTACTS contacts is first searched lazily
+    while every direction is unbounded, for at most limits.LAZY_FIRST_NODES regions: such a scene
+    needs one pattern per direction, and no list."""
+    attempt = None
+    if not model.non_penetration and len(model.eligible) >= limits.LAZY_FIRST_CONTACTS:
+        attempt = LazySearch(model, limits.LAZY_FIRST_NODES)
+        try:
+            res = _result(attempt, "lazy", None, unbounded_only=True)
+        except OverBudget:
+            res = None
+        if res is not None:
+            return res
     try:
         ps = PatternSearch(model, None if model.non_penetration else limits.ENUMERATION_CELLS)
     except EnumerationBudget:
-        return lazy(model)
+        attempt = attempt or LazySearch(model)
+        attempt.node_budget = None  # what it learned stays
+        return _result(attempt, "lazy", None)
     counts = enumeration_counts(ps.enumeration)
     counts["force_lp_solves"] = ps.force_lp_solves
-    return _result(ps, "fast", counts)
+    res = _result(ps, "fast", counts)
+    if attempt is not None:  # the LPs of the lazy start count too
+        res.counts["lazy_start_lp_solves"] = attempt.lp_solves
+        res.counts["lp_solves"] += attempt.lp_solves
+    return res
 
 
 def lazy(model: ContactModel) -> Result:
     """Eq. (33) over the model's direction set with the lazy search (lazy.py): no pattern is
-    enumerated."""
+    listed."""
     return _result(LazySearch(model), "lazy", None)
 
 
-def _result(ps, search: str, counts) -> Result:
-    """Eq. (33) with a search over patterns (PatternSearch or LazySearch), as a Result."""
+def _result(ps, search: str, counts, unbounded_only: bool = False) -> Result | None:
+    """Eq. (33) with a search over patterns (PatternSearch or LazySearch), as a Result; with
+    ``unbounded_only``, None as soon as a direction has a finite value."""
     model = ps.model
     n = len(model.directions)
     eq_pattern = ps.equilibrium_pattern
@@ -79,6 +98,8 @@ def _result(ps, search: str, counts) -> Result:
         exact[i] = True
         if crit is None or found.value < z:
             z, crit = found.value, i
+        if unbounded_only and z < INF:
+            return None
     if eq_pattern is not None:
         for i in remaining:  # never searched: at least 0, the value of the equilibrium
             values[i] = max(values[i], 0.0)

@@ -48,13 +48,18 @@ ACTIVITY_DECAY = 0.95  # friction costs more at contacts in recent conflicts; ol
 SPARSE = 1e-3  # the reweighted least friction: friction weighed by 1 / (SPARSE + its share)
 
 
+class OverBudget(Exception):
+    """A lazy search given a budget of regions (LazySearch.node_budget) spent it."""
+
+
 class LazySearch:
     """The shared state of the lazy search over one contact model: LP models, the regions of
     motions, the dual bounds, and the patterns met so far (``patterns``, in the order found; a
     direction's value names one by its index)."""
 
-    def __init__(self, model: ContactModel):
+    def __init__(self, model: ContactModel, node_budget: int | None = None):
         self.model = model
+        self.node_budget = node_budget  # regions it may search in all (OverBudget past them)
         self.space = RegionSpace(model)
         self.admission = Admission(model, np.zeros((0, model.size), dtype=np.int8))
         self.code_bit = np.left_shift(np.int64(1), np.arange(1 + 2 * model.line_count, dtype=np.int64))
@@ -326,6 +331,8 @@ class LazyDirection:
             if not beats(self.ps.bounds.bound(masks, self.vector), self.best):
                 continue
             self.ps.nodes += 1
+            if self.ps.node_budget is not None and self.ps.nodes > self.ps.node_budget:
+                raise OverBudget(self.ps.node_budget)
             root, first = first, False
             # ties: the latest first, and of one region's parts the first (the fewest of the
             # conflict's signs kept) first
