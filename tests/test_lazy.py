@@ -210,3 +210,10 @@ def test_the_lazy_search_answers_along_any_direction():
         by_index = measure.lazy.__globals__["LazySearch"](model).direction(i).value
         by_vector = measure.lazy.__globals__["LazySearch"](model).along(model.directions[i]).value
         assert by_index == pytest.approx(by_vector, rel=1e-9, abs=1e-9)
+
+
+def test_the_lazy_search_refuses_non_penetration():
+    proc = invoke("run", paper_path("corner"), "--search", "lazy", "--set", "settings.friction_model=refined")
+    assert proc.returncode == 2 and proc.stdout == ""
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "settings.search" in lines[0] and "non_penetration" in lines[0]

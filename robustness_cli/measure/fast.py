@@ -24,6 +24,7 @@ import numpy as np
 
 from .. import limits
 from ..contact_model import ContactModel
+from ..errors import InputError
 from ..kinematics import EnumerationBudget
 from ..tolerances import value_slack
 from .lazy import LazySearch, OverBudget
@@ -66,7 +67,10 @@ def fast(model: ContactModel) -> Result:
 
 def lazy(model: ContactModel) -> Result:
     """Eq. (33) over the model's direction set with the lazy search (lazy.py): no pattern is
-    listed."""
+    listed. The paper's model only (InputError with non-penetration)."""
+    if model.non_penetration:
+        raise InputError("the lazy search is for the paper's model, not settings.non_penetration: true "
+                         "(the refined friction model has it); use the fast search", key="settings.search")
     return _result(LazySearch(model), "lazy", None)
 
 
