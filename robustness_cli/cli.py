@@ -154,8 +154,8 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
     sens = sensitivity.basis_sensitivity(sc, angles, method, search, known=result) if angles else None
     if result.search == "lazy" and (refine_on or bracket_options):
         # both search the patterns' list, which a scene searched lazily has too many of to make
-        click.echo("note: --certify and --refine are not available for a scene searched without listing its "
-                   "patterns (too many of them; the value above is the paper's)", err=True)
+        click.echo("note: --certify and --refine are not available: the scene has too many patterns to list and "
+                   "was searched without listing them (its value is computed as usual)", err=True)
         refine_on, bracket_options = False, None
     refined = refine.refine(result, refine_budget) if refine_on else None
     bracket = certify.certify(result, *bracket_options) if bracket_options else None

@@ -198,6 +198,7 @@ def test_the_command_line_runs_the_lazy_search(tmp_path):
     assert "paper (lazy search)" in proc.stdout and "0.882" in proc.stdout
     assert "regions of motions searched" in proc.stdout
     assert "--certify and --refine are not available" in proc.stderr and "certified" not in proc.stdout
+    assert len(proc.stderr.strip().splitlines()) == 1
     doc = strict_json(out.read_text())
     assert doc["search"] == "lazy" and not schema_errors(doc, "result")
     assert "certified" not in doc
@@ -212,8 +213,10 @@ def test_the_lazy_search_answers_along_any_direction():
         assert by_index == pytest.approx(by_vector, rel=1e-9, abs=1e-9)
 
 
-def test_the_lazy_search_refuses_non_penetration():
-    proc = invoke("run", paper_path("corner"), "--search", "lazy", "--set", "settings.friction_model=refined")
-    assert proc.returncode == 2 and proc.stdout == ""
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "settings.search" in lines[0] and "non_penetration" in lines[0]
+def test_with_non_penetration_the_lazy_search_lists_the_patterns():
+    """Regions handle the paper's model: with non-penetration (the refined friction model) the lazy
+    search is the fast one, patterns listed."""
+    refined = (("settings.friction_model", "refined"),)
+    lazy = paper_result("push-two-fingers", None, "lazy", refined)
+    fast = paper_result("push-two-fingers", None, None, refined)
+    assert lazy.search == "fast" and lazy.minimax == fast.minimax and lazy.counts == fast.counts

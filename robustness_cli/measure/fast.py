@@ -24,7 +24,6 @@ import numpy as np
 
 from .. import limits
 from ..contact_model import ContactModel
-from ..errors import InputError
 from ..kinematics import EnumerationBudget
 from ..tolerances import value_slack
 from .lazy import LazySearch, OverBudget
@@ -67,10 +66,10 @@ def fast(model: ContactModel) -> Result:
 
 def lazy(model: ContactModel) -> Result:
     """Eq. (33) over the model's direction set with the lazy search (lazy.py): no pattern is
-    listed. The paper's model only (InputError with non-penetration)."""
+    listed. For the paper's model; with non-penetration, whose patterns regions do not handle,
+    the fast search (its patterns listed)."""
     if model.non_penetration:
-        raise InputError("the lazy search is for the paper's model, not settings.non_penetration: true "
-                         "(the refined friction model has it); use the fast search", key="settings.search")
+        return fast(model)
     return _result(LazySearch(model), "lazy", None)
 
 
