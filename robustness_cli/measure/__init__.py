@@ -19,7 +19,7 @@ from ..contact_model import ContactModel
 from ..patterns import FREE
 from .certificates import Certificate, Certificates
 from .exhaustive import exhaustive
-from .fast import fast
+from .fast import fast, lazy
 from .force_lp import ColumnForceLP, ColumnLayout, ForceLP, ForceModel, ForceSolution, force_lp
 from .relaxed import relaxed
 from .result import Cell, PatternRow, Result, in_units_of
@@ -34,10 +34,10 @@ __all__ = ["evaluate", "Result", "PatternRow", "Cell", "PatternSearch", "Directi
 def evaluate(model: ContactModel, method: str = "paper", search: str = "fast",
              stop_below: float | None = None) -> Result:
     """Eq. (33) for one contact model: ``method`` paper or no-static-friction, ``search`` fast or
-    exhaustive. The LPs are built in the scene's own units (ContactModel.dimensionless); the
+    exhaustive or lazy. The LPs are built in the scene's own units (ContactModel.dimensionless); the
     result is in the units of ``model``.
 
-    ``stop_below`` (the paper's measure with the fast search; ignored otherwise): the search may
+    ``stop_below`` (the paper's measure with the fast or lazy search; ignored otherwise): the search may
     stop once the value is known to lie below it, and a minimax below it is then only an upper
     bound on eq. (33) (see fast.fast)."""
     t0 = time.perf_counter()
@@ -48,7 +48,7 @@ def evaluate(model: ContactModel, method: str = "paper", search: str = "fast",
         res = exhaustive(lp_model)
     else:
         cut = None if stop_below is None else stop_below * model.units.value / lp_model.units.value
-        res = fast(lp_model, cut)
+        res = (lazy if search == "lazy" else fast)(lp_model, cut)
     res = in_units_of(res, model)
     res.seconds = time.perf_counter() - t0
     return res
