@@ -57,13 +57,13 @@ def _count_kinematics():
     lookup = getattr(search.maximal_patterns, "__wrapped__", search.maximal_patterns)
     enumerate_ = getattr(kinematics.maximal_by_flats, "__wrapped__", kinematics.maximal_by_flats)
 
-    def counted_lookup(model):
+    def counted_lookup(model, *args, **kwargs):
         counts["lookups"] += 1
-        return lookup(model)
+        return lookup(model, *args, **kwargs)
 
-    def counted_enumeration(model):
+    def counted_enumeration(model, *args, **kwargs):
         counts["enumerations"] += 1
-        return enumerate_(model)
+        return enumerate_(model, *args, **kwargs)
 
     counted_lookup.__wrapped__, counted_enumeration.__wrapped__ = lookup, enumerate_
     search.maximal_patterns, kinematics.maximal_by_flats = counted_lookup, counted_enumeration
