@@ -540,6 +540,7 @@ def show(scenario, out, result_path, sets, view):
 @set_option
 @click.option("--certify", "certify_on", is_flag=True,
               help="Also simulate along the direction where each model's certified minimum is attained.")
+@click.option("--gap", type=float, default=None, help="With --certify: the brackets' target gap (default 0.01).")
 @click.option("--directions", "count", type=int, default=0, show_default=True, metavar="N",
               help="Also simulate N seeded random directions.")
 @click.option("--seed", type=int, default=0, show_default=True, help="The seed of the random directions.")
@@ -562,7 +563,7 @@ def show(scenario, out, result_path, sets, view):
 @click.option("--onset-rtol", type=float, default=None, metavar="FRACTION",
               help="Bisect the onset until its bracket is within this (default 0.001).")
 @click.option("-q", "--quiet", is_flag=True, help="No terminal summary.")
-def simulate(scenario, sets, certify_on, count, seed, given, json_path, out, mjcf_path, timestep, solref, solimp,
+def simulate(scenario, sets, certify_on, gap, count, seed, given, json_path, out, mjcf_path, timestep, solref, solimp,
              noslip_iterations, impratio, cone, hold, travel, speed, onset_rtol, quiet):
     """Replay SCENARIO's predictions in MuJoCo: the onset of motion along each disturbance asked about."""
     from . import simulate as sim
@@ -572,6 +573,7 @@ def simulate(scenario, sets, certify_on, count, seed, given, json_path, out, mjc
     try:
         directions = [options.direction(g) for g in given]
         options.check_request(count)
+        certify_options(certify_on, gap, None)
         contact = options.contact_settings(timestep, solref, solimp, noslip_iterations, impratio, cone)
         protocol = options.protocol(hold=hold, travel=travel, speed=speed, onset_rtol=onset_rtol)
         if out is not None:
@@ -583,7 +585,7 @@ def simulate(scenario, sets, certify_on, count, seed, given, json_path, out, mjc
         raise
     sc = api.load_scenario(scenario, overrides_from(sets, scenario))
     report = sim.simulate(sc, contact, protocol, certify=certify_on, directions=count, seed=seed, given=directions,
-                          plot=out is not None)
+                          plot=out is not None, gap=gap)
     if mjcf_path is not None:
         output.write_text(mjcf_path, report.mjcf)
     if json_path is not None:

@@ -275,6 +275,8 @@ def test_a_mesh_mujoco_cannot_load_is_named(tmp_path):
     (("--timestep", "0"), "--timestep"),
     (("--travel", "-1"), "--travel"),
     (("--onset-rtol", "1"), "--onset-rtol must be below 1"),
+    (("--gap", "0.05"), "--gap is an option of --certify"),
+    (("--certify", "--gap", "1"), "--gap must be a number between 0 and 1"),
 ])
 def test_bad_options_exit_2_in_one_line(args, needle):
     assert_one_line_error(invoke("simulate", GEOMETRY / "push-stationary.yaml", *args), needle)
@@ -290,8 +292,9 @@ def test_the_corner_with_certify_along_every_critical_direction(friction):
     """Along each direction a model found (its 76-direction critical one, where its certified
     minimum is attained), that model's value is within 1% of the onset at friction 0.5 and 0.9;
     at 1.5 the non-penetration value is at the onset along every direction, and the paper's is
-    above it along its certified direction and the tipping direction."""
-    rep = report.simulate(geometry("corner", [("friction", friction)]), certify=True, given=[TIP])
+    above it along its certified direction and the tipping direction. A gap of 3% attains the
+    upper bounds (the directions) of 1% here, in a third of the time."""
+    rep = report.simulate(geometry("corner", [("friction", friction)]), certify=True, given=[TIP], gap=0.03)
     assert {d.label for d in rep.directions} == {"critical", "certified", "given"}
     for r in rep.rows:
         if friction < 1 and r.model in r.direction.found_by or friction > 1 and r.model == "non-penetration":
@@ -303,7 +306,7 @@ def test_the_corner_with_certify_along_every_critical_direction(friction):
 
 @pytest.mark.slow
 def test_push_stationary_with_certify():
-    rep = report.simulate(geometry("push-stationary"), certify=True)
+    rep = report.simulate(geometry("push-stationary"), certify=True, gap=0.03)
     assert {r.direction.label for r in rep.rows} == {"critical", "certified"}
     assert all(abs(r.ratio - 1) <= WITHIN for r in rep.rows)
 

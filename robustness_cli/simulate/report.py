@@ -94,14 +94,15 @@ class Report:
 def simulate(scenario, contact: constants.ContactSettings = constants.DEFAULT_CONTACT,
              protocol: constants.Protocol = constants.DEFAULT_PROTOCOL, certify: bool = False,
              directions: int = 0, seed: int = 0, given=(), plot: bool = False,
-             settle_variants: bool | None = None) -> Report:
-    """Replay the scenario's predictions in MuJoCo (see the module's docstring)."""
+             settle_variants: bool | None = None, gap: float | None = None) -> Report:
+    """Replay the scenario's predictions in MuJoCo (see the module's docstring); ``gap``: the
+    target gap of the brackets of ``certify`` (certify.DEFAULT_GAP when None)."""
     start = time.perf_counter()
     given = options.check_request(directions, given)
     scene = model.build(scenario, contact)
     models = _models(scenario)
     results = {name: api.evaluate(sc) for name, sc in models.items()}
-    dirs = _directions(results, certify, directions, seed, given)
+    dirs = _directions(results, certify, directions, seed, given, gap)
     predicted = _predictions(models, dirs)
     u = next(iter(results.values())).model.scaling_factor
     scale = float(scenario.object.mass * np.linalg.norm(scenario.gravity)) or 1.0
@@ -156,7 +157,7 @@ def _models(scenario) -> dict:
     return out
 
 
-def _directions(results, certify, count, seed, given) -> list:
+def _directions(results, certify, count, seed, given, gap=None) -> list:
     out = []
 
     def add(label, by, vector, bracket=None):
@@ -175,7 +176,7 @@ def _directions(results, certify, count, seed, given) -> list:
     if certify:
         for name, res in results.items():
             if res.status == "ok":
-                c = api.certify_minimum(res)
+                c = api.certify_minimum(res) if gap is None else api.certify_minimum(res, gap=gap)
                 if c.direction is not None and math.isfinite(c.upper):
                     add("certified", name, c.direction, (c.lower, c.upper))
     rng = np.random.default_rng(seed)
