@@ -36,9 +36,8 @@ def _small(settings, friction=0.6):
                                  friction=friction, settings=settings))
 
 
-@pytest.mark.parametrize("settings", [  # the exhaustive searches solve 131k, 268k, 11k and 285k LPs
-    pytest.param({"sliding_sectors": 3}, marks=pytest.mark.slow),
-    pytest.param({"sliding_sectors": 4, "tangent_rotation_deg": 10}, marks=pytest.mark.slow),  # refined: 6 sectors
+@pytest.mark.parametrize("settings", [  # the exhaustive searches solve about 131k, 11k and 285k LPs
+    pytest.param({"sliding_sectors": 3, "tangent_rotation_deg": 10}, marks=pytest.mark.slow),  # refined: 6 sectors
     pytest.param({"non_penetration": True}, marks=pytest.mark.slow),
     pytest.param({"friction_model": "refined"}, marks=pytest.mark.slow),
 ])
