@@ -152,6 +152,20 @@ def test_the_overpowering_finger_would_balance_with_less_force():
         assert robustness_cli.evaluate(sc).status == status, force
 
 
+def test_a_force_finger_that_presses_with_no_force_needs_force_not_friction():
+    """Commanded to 0 N, the force finger of the tumbling has no friction to give at any mu: the
+    explanation asks for a force, which then balances."""
+    sets = ("contacts.finger-force.normal_force=0",)
+    e = run_json(paper_path("tumbling"), sets)["explanation"]
+    finger = [lim for lim in e["limits"] if lim["contact"] == "finger-force"]
+    assert [lim["constraint"] for lim in finger] == ["normal_force"]
+    low, high = finger[0]["needed"]  # an unbounded range is written "inf"
+    high = float(high)
+    assert 0 < low <= high
+    sc = loaded(paper_path("tumbling"), (f"contacts.finger-force.normal_force={(low + min(high, 2 * low)) / 2}",))
+    assert robustness_cli.evaluate(sc).status == "ok"
+
+
 def test_where_the_whole_cones_balance_the_closest_pattern_is_explained():
     """The corner with gravity pulling it off the wall: the earlier measure's forces balance, no
     pattern's do. The closest pattern is named with the sign constraints that bind (eq. 30 at the

@@ -152,12 +152,12 @@ class ForceSet:
         model = self.model
         poly = polygon(model, i, self.pattern[i])
         poly = poly[np.linalg.norm(poly, axis=1) > 0]
-        if model.sliding[i] or not len(poly):
-            return None
+        force = bool(model.force_mode[i])
+        if model.sliding[i] or not len(poly) or (force and not model.commanded_force[i] > 0):
+            return None  # a force finger that presses with no force has no friction to give, whatever mu
         part = ForceSet(model, self.pattern, friction=self.friction, skip=(i,))
         vectors = np.vstack([model.normal[i][None, :], poly])
         extra = np.vstack([vectors.T, np.cross(model.lever[i], vectors).T, np.zeros((len(part.fingers), len(vectors)))])
-        force = bool(model.force_mode[i])
         a_fixed = float(model.commanded_force[i]) if force else 1.0
         lo = np.r_[a_fixed, np.zeros(len(poly))]
         hi = np.r_[a_fixed, np.full(len(poly), INF)]

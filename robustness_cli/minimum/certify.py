@@ -174,6 +174,8 @@ class Bracket:
         self.evaluations = 0
         self.limit = None  # at most this many exact evaluations (the upper side alone)
         self.trace = []
+        self.mesh = self.front = None  # made by run()
+        self.tried = np.zeros(0, dtype=bool)  # the pool's facets whose directions weakest_facets tried
 
     def start(self) -> None:
         res = self.result
@@ -236,8 +238,7 @@ class Bracket:
         the upper bound (z_j(u_f) = b_f there when f limits it), those not tried before. The pool's
         max at them, lowest first, is polished and evaluated exactly."""
         pool = self.pool
-        tried = self.tried = np.concatenate([getattr(self, "tried", np.zeros(0, dtype=bool)),
-                                             np.zeros(len(pool.offsets) - len(getattr(self, "tried", ())), dtype=bool)])
+        tried = self.tried = np.concatenate([self.tried, np.zeros(len(pool.offsets) - len(self.tried), dtype=bool)])
         rows = np.flatnonzero((pool.offsets > 0) & (pool.offsets < self.upper) & ~tried)
         if not len(rows):
             return
@@ -251,9 +252,9 @@ class Bracket:
     def _footprint(self) -> int:
         """Bytes the bracket's tables take now: the pool's facets, the mesh and the frontier."""
         total = self.pool.nbytes()
-        if getattr(self, "mesh", None) is not None:
+        if self.mesh is not None:
             total += self.mesh.nbytes()
-        if getattr(self, "front", None) is not None:
+        if self.front is not None:
             total += self.front.nbytes()
         self.peak = max(self.peak, total)
         return total
