@@ -362,11 +362,11 @@ def main():
         gave_up = args.quick
         for n in sorted(LAYOUTS):
             status, value, route, counts, t_enum, t_search, rss = scaling_row(n)
-            ex = None if gave_up or n > 30 else exhaustive_with_timeout(args.timeout, data=box_scenario(n))
+            skipped = gave_up or n > 30  # a larger scenario's exhaustive search takes longer still
+            ex = None if skipped else exhaustive_with_timeout(args.timeout, data=box_scenario(n))
             if ex is None or ex == "too large":
-                # a larger scenario's exhaustive search takes longer still: not attempted
-                ex_cells = ["not run" if args.quick or n > 30 else
-                            "too many patterns" if ex else f"> {args.timeout:.0f} s", "-", "-"]
+                ex_cells = ["not run" if skipped else "too many patterns" if ex else f"> {args.timeout:.0f} s",
+                            "-", "-"]
                 gave_up = True
             else:
                 ex_cells = [ex[2], f"{ex[3]:.2f}", "yes" if ex[0] == status and values_equal(ex[1], value) else "NO"]
