@@ -101,11 +101,7 @@ def results(plan, tasks, scheduler, window: int | None = None):
         queue = distributed.as_completed([submit(t) for t in itertools.islice(todo, window)], loop=client.loop)
         for fut in queue:
             pending.discard(fut)
-            try:
-                rec = fut.result()
-            except (distributed.KilledWorker, distributed.CancelledError, OSError, TimeoutError) as exc:
-                raise ClusterError(f"the Dask cluster lost the work: {type(exc).__name__}: {exc}") from None
-            fut.release()
+            rec = _collected(fut, distributed)
             nxt = next(todo, None)
             if nxt is not None:
                 queue.add(submit(nxt))
@@ -118,6 +114,16 @@ def results(plan, tasks, scheduler, window: int | None = None):
                 pass
         if owned:
             client.close()
+
+
+def _collected(fut, distributed):
+    """The value of a finished future, released; ClusterError when the cluster lost the work."""
+    try:
+        value = fut.result()
+    except (distributed.KilledWorker, distributed.CancelledError, OSError, TimeoutError) as exc:
+        raise ClusterError(f"the Dask cluster lost the work: {type(exc).__name__}: {exc}") from None
+    fut.release()
+    return value
 
 
 @contextlib.contextmanager
@@ -145,12 +151,7 @@ def worker_map(fn, shared, scheduler):
             try:
                 for fut in distributed.as_completed(list(futures), loop=client.loop):
                     pending.discard(fut)
-                    try:
-                        value = fut.result()
-                    except (distributed.KilledWorker, distributed.CancelledError, OSError, TimeoutError) as exc:
-                        raise ClusterError(f"the Dask cluster lost the work: {type(exc).__name__}: {exc}") from None
-                    fut.release()
-                    yield futures[fut], value
+                    yield futures[fut], _collected(fut, distributed)
             finally:
                 if pending:
                     try:
