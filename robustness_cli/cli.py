@@ -6,6 +6,7 @@ written, 2 bad input or usage.
 
 from __future__ import annotations
 
+import os
 import sys
 
 import click
@@ -78,6 +79,20 @@ def certify_options(on: bool, gap, budget, memory=None):
     budget = certify.DEFAULT_BUDGET if budget is None else budget
     certify.check_options(gap, budget, certify.DEFAULT_MEMORY if memory is None else memory)
     return gap, budget
+
+
+def workers(scheduler, jobs):
+    """(the Dask client of --scheduler or None, the processes of --jobs: 0 is every core); exit 1 if unreachable."""
+    from .batch import cluster
+
+    if scheduler is not None and jobs != 1:
+        raise InputError("--jobs and --scheduler: give one of them (the cluster's workers are the processes)")
+    try:
+        client = cluster.connect(scheduler)[0] if scheduler is not None else None
+    except cluster.ClusterError as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(1)
+    return client, jobs or os.cpu_count() or 1
 
 
 COMMAND_KEY = "robustness_cli.command"  # ctx.meta: the sub-command being parsed
@@ -261,8 +276,6 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
 def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, certify_on, gap, certify_budget,
           scheduler, model_check_on, quiet):
     """Evaluate SCENARIO over a grid of parameter values into a tidy CSV."""
-    import os
-
     from .batch import cluster, grid
     from .batch import sweep as sweep_mod
 
@@ -274,16 +287,10 @@ def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, cert
                               grid.parse_shard(shard) if shard else (1, 1),
                               certify=certify_options(certify_on, gap, certify_budget),
                               model_check=model_check_on)
-        if scheduler is not None and jobs != 1:
-            raise InputError("--jobs and --scheduler: give one of them (the cluster's workers are the processes)")
-        client = cluster.connect(scheduler)[0] if scheduler is not None else None
+        client, jobs = workers(scheduler, jobs)
     except InputError as exc:
         exc.file = exc.file or scenario
         raise
-    except cluster.ClusterError as exc:
-        click.echo(f"error: {exc}", err=True)
-        sys.exit(1)
-    jobs = jobs or os.cpu_count() or 1
     rows = plan.shard_rows
     bar = None
     if not quiet and sys.stderr.isatty():
@@ -366,8 +373,6 @@ def whole_number(text, option: str):
 def optimize(scenario, vary, objective, budget, seed, method, search, sets, jobs, scheduler, out, history_path,
              json_path, gap, certify_budget, certify_seconds, quiet):
     """Find the values of SCENARIO (finger places, forces, ...) where the robustness is highest."""
-    import os
-
     from .batch import cluster
     from .design import report
     from .design import search as design_search
@@ -379,8 +384,6 @@ def optimize(scenario, vary, objective, budget, seed, method, search, sets, jobs
         budget, seed = whole_number(budget, "--budget"), whole_number(seed, "--seed")
         design_search.check_budget(budget)
         design_search.check_seed(seed)
-        if scheduler is not None and jobs != 1:
-            raise InputError("--jobs and --scheduler: give one of them (the cluster's workers are the processes)")
         gap = certify.DEFAULT_GAP if gap is None else gap
         certify_budget = certify.DEFAULT_BUDGET if certify_budget is None else certify_budget
         certify_seconds = design_search.REPORT_SECONDS if certify_seconds is None else certify_seconds
@@ -388,13 +391,10 @@ def optimize(scenario, vary, objective, budget, seed, method, search, sets, jobs
         if history_path is not None and files.is_stdout(history_path):
             raise InputError("--history needs a file, not standard output")
         design_search.problem_of(sc, vary, objective, method, search, gap, certify_budget)  # before any work
-        client = cluster.connect(scheduler)[0] if scheduler is not None else None
+        client, jobs = workers(scheduler, jobs)
     except InputError as exc:
         exc.file = exc.file or scenario
         raise
-    except cluster.ClusterError as exc:
-        click.echo(f"error: {exc}", err=True)
-        sys.exit(1)
     bar = None
     if not quiet and sys.stderr.isatty():
         bar = click.progressbar(length=budget, label=sc.name, file=sys.stderr, show_pos=True,
@@ -407,8 +407,8 @@ def optimize(scenario, vary, objective, budget, seed, method, search, sets, jobs
 
     where = "" if history_path is None else f"; the evaluations so far are in {history_path}"
     try:
-        opt = design_search.optimize(sc, vary, objective, budget, seed, method, search, jobs or os.cpu_count() or 1,
-                                     client, history_path, progress, gap, certify_budget, certify_seconds)
+        opt = design_search.optimize(sc, vary, objective, budget, seed, method, search, jobs, client, history_path,
+                                     progress, gap, certify_budget, certify_seconds)
     except InputError as exc:
         exc.file = exc.file or scenario
         raise

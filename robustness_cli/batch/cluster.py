@@ -107,13 +107,18 @@ def results(plan, tasks, scheduler, window: int | None = None):
                 queue.add(submit(nxt))
             yield rec
     finally:
-        if pending:
-            try:
-                client.cancel(list(pending))
-            except Exception:  # the scheduler may already be gone; nothing is left to clean
-                pass
+        _cancel(client, pending)
         if owned:
             client.close()
+
+
+def _cancel(client, pending) -> None:
+    """Cancel the futures still ``pending`` (the scheduler may already be gone: nothing is left to clean)."""
+    if pending:
+        try:
+            client.cancel(list(pending))
+        except Exception:
+            pass
 
 
 def _collected(fut, distributed):
@@ -153,11 +158,7 @@ def worker_map(fn, shared, scheduler):
                     pending.discard(fut)
                     yield futures[fut], _collected(fut, distributed)
             finally:
-                if pending:
-                    try:
-                        client.cancel(list(pending))
-                    except Exception:  # the scheduler may already be gone; nothing is left to clean
-                        pass
+                _cancel(client, pending)
 
         yield run
     finally:
