@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed-stamp
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,plot,dask,mesh,sim]'
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,plot,dask,mesh,sim,fast]'
 	touch $(STAMP)
 
 venv: $(STAMP)

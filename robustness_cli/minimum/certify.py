@@ -63,6 +63,7 @@ WEAKEST_FACETS = 2048  # facets of least b_f (not tried before) whose directions
 PROBES = 3  # exact evaluations per probing round, at the weakest cells' least-distance points
 MAX_PROBE_INTERVAL = 32  # rounds between probing rounds once probes stop finding new patterns
 POLISH_STEPS = 40
+COMPILED_AFTER = 20_000  # cells examined before the least-distance problems go to the compiled NNLS
 STATUSES = ("closed", "budget", "not-certifiable")
 NO_EQUILIBRIUM = "no pattern holds the object even without a disturbance: there is nothing to bracket"
 
@@ -343,6 +344,7 @@ class Bracket:
                 if quiet >= 2:
                     interval, quiet = min(2 * interval, MAX_PROBE_INTERVAL), 0
             known = len(mesh.verts)
+            mesh.compiled = self.cells_seen >= COMPILED_AFTER
             children = self._split(front.cells[sel], front.lower[sel])
             self._lowest_vertex(known)
             cl, cx, ca = self._bounds(children, np.concatenate([front.active[sel], front.active[sel]]), target)
@@ -402,7 +404,8 @@ class Bracket:
         solve = some & ~unbounded
         if solve.any():
             lower[solve], x[solve], active[solve] = least_distance(self.mesh.verts[cells[solve]], g[solve],
-                                                                   None if guess is None else guess[solve], target)
+                                                                   None if guess is None else guess[solve], target,
+                                                                   self.cells_seen >= COMPILED_AFTER)
         return lower, x, active
 
     def _split(self, chosen, lower):

@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import tolerances
 from ..contact_model import ContactModel
+from . import compiled as compiled_loops
 from .resisted import inverse_offsets, resisted_set, values
 
 INF = float("inf")
@@ -85,6 +86,17 @@ class FacetPool:
             at += len(part)
         return z, facet
 
+    def limited_pairs(self, directions, patterns, compiled: bool = False):
+        """``limited`` at unit direction directions[t] for pool pattern patterns[t]: (n,), (n,).
+        ``compiled`` takes the compiled loop where numba is installed."""
+        if compiled and compiled_loops.available():
+            return compiled_loops.limited(directions, patterns, self.normals, self.offsets, self.inverse, self.first)
+        z, facet = np.empty(len(patterns)), np.empty(len(patterns), dtype=np.int32)
+        for p in np.unique(patterns):
+            at = np.flatnonzero(patterns == p)
+            z[at], facet[at] = self.limited(int(p), directions[at])
+        return z, facet
+
     def values(self, directions) -> np.ndarray:
         """z_j at unit directions (n, 6) for every pool pattern: (n, P)."""
         d = np.atleast_2d(directions)
@@ -134,6 +146,7 @@ class VertexMesh:
         self._gauge, self._facet = np.zeros((self.n, 0)), np.zeros((self.n, 0), dtype=np.int32)
         self.index = {self._key(v): i for i, v in enumerate(self._verts)}
         self.computed = 0  # (vertex, pattern) values computed on all the pattern's facets
+        self.compiled = False  # whether those values come from the compiled loop (compiled.py)
         self.grow()
 
     @property
@@ -219,10 +232,9 @@ class VertexMesh:
         z = np.where(linear, _facet_bound(pool, new, fa), np.nan)
         f = np.where(linear, fa, -1).astype(np.int32)
         need = alive & ~linear
-        for p in np.flatnonzero(need.any(axis=0)):
-            at = np.flatnonzero(need[:, p])
-            z[at, p], f[at, p] = pool.limited(int(p), new[at])
-        self.computed += int(need.sum())
+        at, p = np.nonzero(need)
+        z[at, p], f[at, p] = pool.limited_pairs(new[at], p, self.compiled)
+        self.computed += len(at)
         return z, f
 
 

@@ -21,6 +21,8 @@ import numpy as np
 
 from .. import tolerances
 from ..contact_model import paper_directions
+from . import compiled as compiled_loops
+from . import nnls
 
 INF = float("inf")
 
@@ -37,7 +39,8 @@ def first_tiling() -> tuple[np.ndarray, np.ndarray]:
     return dirs, np.array(cells, dtype=np.int64)
 
 
-def least_distance(vertices, gauges, guess=None, target=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def least_distance(vertices, gauges, guess=None, target=None,
+                   compiled=False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The joint bound of each cell: min |V mu| subject to mu >= 0 and G mu >= 1.
 
     ``vertices`` (n, 6, 6) holds each cell's unit vertices as rows, ``gauges`` (n, K, 6) the
@@ -49,7 +52,8 @@ def least_distance(vertices, gauges, guess=None, target=None) -> tuple[np.ndarra
     ``guess`` (n, 6 + K), dual weights thought near the optimum (a parent cell's), is tried first:
     where its bound already reaches ``target``, or its point x = A^T u / (1 - b . u) meets every
     constraint with |x| below ``target`` (so that no bound of the cell can reach it), the cell is
-    decided without the solver; elsewhere it starts the solver. Returns the bounds (n,), the
+    decided without the solver; elsewhere it starts the solver. ``compiled`` solves with the
+    compiled loop where numba is installed (compiled.py). Returns the bounds (n,), the
     minimisers x (n, 6) (NaN where there is none; for a cell decided below the target, its point)
     and the dual weights (n, 6 + K)."""
     n, k = gauges.shape[0], gauges.shape[1]
@@ -62,7 +66,7 @@ def least_distance(vertices, gauges, guess=None, target=None) -> tuple[np.ndarra
     if not ok.all():  # degenerate cells among them: bound them by 0 (still valid)
         if ok.any():
             lower[ok], x[ok], u[ok] = least_distance(vertices[ok], gauges[ok],
-                                                     None if guess is None else guess[ok], target)
+                                                     None if guess is None else guess[ok], target, compiled)
         return lower, x, u
     dual = np.linalg.inv(vertices.transpose(0, 2, 1))  # rows: the cone's inward facet normals
     a = np.concatenate([dual, gauges @ dual], axis=1)  # (n, 6 + K, 6)
@@ -82,7 +86,7 @@ def least_distance(vertices, gauges, guess=None, target=None) -> tuple[np.ndarra
         e = np.concatenate([a[solve].transpose(0, 2, 1), b[solve][:, None, :]], axis=1)  # (s, 7, 6 + K)
         t = np.zeros((len(e), 7))
         t[:, 6] = 1.0
-        u[solve] = nonnegative_least_squares(e, t, None if guess is None else guess[solve] > 0)
+        u[solve] = nonnegative_least_squares(e, t, None if guess is None else guess[solve] > 0, compiled)
         lower[solve], x[solve] = _dual_bound(a[solve], b[solve], u[solve])
     return lower, x, u
 
@@ -113,72 +117,13 @@ def probe_point(x, vertices) -> np.ndarray:
     return vertices.sum(axis=0)
 
 
-def nonnegative_least_squares(e, t, guess=None) -> np.ndarray:
-    """argmin |e u - t| over u >= 0 for each problem of a stack, e (n, r, m) and t (n, r), by
-    Lawson and Hanson's active set method run on all of them at once (at most
-    tolerances.NNLS_ITERATIONS steps each). ``guess`` (n, m) of booleans, the columns thought in
-    the solution, starts it. Any answer is >= 0, so the bounds that use it are safe whether or
-    not it converged."""
-    n, r, m = e.shape
-    gram = np.einsum("nri,nrj->nij", e, e)
-    c = np.einsum("nri,nr->ni", e, t)
-    tol = tolerances.NNLS_TOLERANCE * np.sqrt(np.einsum("nii->ni", gram).max(axis=1, initial=0.0)) \
-        * np.linalg.norm(t, axis=1)
-    u = np.zeros((n, m))
-    passive = np.zeros((n, m), dtype=bool)
-    if guess is not None and guess.any():
-        passive[:] = guess
-        _settle(gram, c, u, passive, np.flatnonzero(passive.any(axis=1)), m)
-    rows = np.arange(n)
-    live = np.ones(n, dtype=bool)
-    for _ in range(tolerances.NNLS_ITERATIONS):
-        w = c - np.einsum("nij,nj->ni", gram, u)  # the gradient: columns that would lower the residual
-        w[passive] = -INF
-        j = np.argmax(w, axis=1)
-        live &= w[rows, j] > tol
-        if not live.any():
-            break
-        idx = np.flatnonzero(live)
-        passive[idx, j[idx]] = True
-        _settle(gram, c, u, passive, idx, m)
-    return np.maximum(u, 0.0)
-
-
-def _settle(gram, c, u, passive, idx, m) -> None:
-    """The inner loop of Lawson and Hanson for problems ``idx``: the least squares solution on the
-    passive columns, stepping back towards the current u and dropping columns while it has a
-    component <= 0. Updates u and passive in place."""
-    eye = np.eye(m, dtype=bool)
-    for _ in range(m):
-        if not len(idx):
-            return
-        p = passive[idx]
-        z = _restricted_solve(np.where(p[:, :, None] & p[:, None, :], gram[idx], eye),
-                              np.where(p, c[idx], 0.0))
-        neg = p & ~(z > 0)
-        ok = ~neg.any(axis=1)
-        u[idx[ok]] = np.where(p[ok], z[ok], 0.0)
-        idx, z, neg, p = idx[~ok], z[~ok], neg[~ok], p[~ok]
-        if not len(idx):
-            return
-        ui = u[idx]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(neg, ui / (ui - z), INF)
-        alpha = np.clip(np.nan_to_num(ratio.min(axis=1), nan=0.0, posinf=1.0), 0.0, 1.0)
-        ui = np.where(p, ui + alpha[:, None] * (z - ui), 0.0)
-        keep = p & (ui > 0)
-        keep[np.arange(len(idx)), np.argmin(np.where(neg, ratio, INF), axis=1)] = False  # the blocking one
-        passive[idx] = keep
-        u[idx] = np.where(keep, ui, 0.0)
-
-
-def _restricted_solve(a, b) -> np.ndarray:
-    """a z = b for a stack of small symmetric systems, each with a ridge of NNLS_RIDGE (relative to
-    its diagonal) so that dependent columns (a pattern picked twice) leave it regular."""
-    m = a.shape[1]
-    ridge = tolerances.NNLS_RIDGE * np.einsum("nii->ni", a).max(axis=1)
-    a = a + ridge[:, None, None] * np.eye(m)
-    return np.linalg.solve(a, b[..., None])[..., 0]
+def nonnegative_least_squares(e, t, guess=None, compiled: bool = False) -> np.ndarray:
+    """argmin |e u - t| over u >= 0 for each problem of a stack, e (n, r, m) and t (n, r)
+    (nnls.py); ``guess`` (n, m) of booleans, the columns thought in the solution, starts it.
+    ``compiled`` takes the compiled loop where numba is installed."""
+    if compiled and compiled_loops.available():
+        return compiled_loops.nnls(e, t, guess)
+    return nnls.batched(e, t, guess)
 
 
 def min_norm_point(points) -> np.ndarray:

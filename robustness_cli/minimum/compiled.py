@@ -1,0 +1,229 @@
+"""The bracket's two innermost loops compiled by numba (the optional extra ``fast``).
+
+- ``nnls``: the steps of nnls.batched, one problem after another;
+- ``limited``: z_j and its limiting facet at (direction, pattern) pairs, as FacetPool.limited.
+
+The bracket of --certify meets them as stacks of about a thousand small problems per round, each
+taking a number of steps of its own (NNLS) or a pattern of its own (a few dozen facets), so the
+numpy forms spend most of their time in calls over the rows still running, not in arithmetic.
+Both give the numpy forms' answers to rounding. The bracket uses them once it has run long enough
+to repay loading them (numba compiles them once per machine and caches the result next to this
+file); without numba it keeps the numpy forms.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from .. import tolerances
+
+INF = float("inf")
+_KERNELS = None  # {name: compiled function} once built; {} when numba is not installed
+
+
+def available() -> bool:
+    """Whether numba is installed, so that the compiled loops can be used."""
+    return bool(_kernels())
+
+
+def nnls(e, t, guess=None) -> np.ndarray:
+    """nnls.batched(e, t, guess), one problem after another in the compiled loop."""
+    n, r, m = e.shape
+    start = np.zeros((n, m), dtype=np.bool_) if guess is None else np.ascontiguousarray(guess, dtype=np.bool_)
+    return _need("nnls")(np.ascontiguousarray(e, dtype=float), np.ascontiguousarray(t, dtype=float), start,
+                         tolerances.NNLS_ITERATIONS, tolerances.NNLS_RIDGE, tolerances.NNLS_TOLERANCE)
+
+
+def limited(points, patterns, normals, offsets, inverse, first):
+    """z_j at unit direction points[t] for pool pattern patterns[t], and the row of the facet with
+    b_f > 0 that limits it (-1 for none): FacetPool.limited for many (direction, pattern) pairs."""
+    return _need("limited")(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(patterns, dtype=np.int64),
+                            normals, offsets, inverse, np.asarray(first, dtype=np.int64),
+                            tolerances.FACET_PRODUCT, tolerances.VALUE_ATOL, tolerances.VALUE_RTOL)
+
+
+def _need(name):
+    kernels = _kernels()
+    if not kernels:
+        raise RuntimeError("the compiled loops need numba (pip install 'robustness-cli[fast]')")
+    return kernels[name]
+
+
+def _kernels() -> dict:
+    global _KERNELS
+    if _KERNELS is None:
+        try:
+            import numba
+        except ImportError:
+            _KERNELS = {}
+        else:
+            with warnings.catch_warnings():  # a cache it cannot write only costs the compilation again
+                warnings.simplefilter("ignore", numba.NumbaWarning)
+                jit = numba.njit(cache=True, nogil=True)
+                _KERNELS = {"nnls": jit(_lawson_hanson), "limited": jit(_limited)}
+    return _KERNELS
+
+
+def _limited(points, patterns, normals, offsets, inverse, first, tol, atol, rtol):  # pragma: no cover - compiled
+    """The loop of ``limited`` (resisted.values and FacetPool.limited, one pair at a time)."""
+    n = len(points)
+    z = np.empty(n)
+    facet = np.empty(n, dtype=np.int32)
+    for t in range(n):
+        p = patterns[t]
+        top, best, row = -INF, 0.0, -1  # the largest gauge; and of facets with b_f > 0, with its row
+        hi_neg, lo_neg, has_neg = INF, -INF, False
+        for f in range(first[p], first[p + 1]):
+            prod = 0.0
+            for d in range(6):
+                prod += points[t, d] * normals[f, d]
+            b = offsets[f]
+            if b < 0:
+                has_neg = True
+                if prod > tol:
+                    hi_neg = min(hi_neg, b / prod)
+                elif prod < -tol:
+                    lo_neg = max(lo_neg, b / prod)
+                else:
+                    lo_neg = INF  # p_f = 0 with b_f < 0: no zeta at all
+                continue
+            g = prod if prod > tol else 0.0
+            if b == 0:
+                if g > 0:  # beyond a facet through the zero disturbance: z_j = 0
+                    top = INF
+                continue
+            g = g * inverse[f]
+            top = max(top, g)
+            if g > best:
+                best, row = g, f
+        h = 1.0 / top if top > 0 else INF
+        if has_neg:
+            h = min(h, hi_neg)
+            slack = atol + rtol * (abs(h) if h != INF and h != -INF else 0.0)
+            if not lo_neg <= h + slack:
+                h = -INF
+        z[t] = h
+        facet[t] = row
+    return z, facet
+
+
+def _lawson_hanson(e, t, start, iterations, ridge, tolerance):  # pragma: no cover - compiled
+    """The steps of nnls.batched for each problem in turn."""
+    n, nrow, m = e.shape
+    out = np.zeros((n, m))
+    gram = np.empty((1, m, m))
+    c = np.empty((1, m))
+    tol = np.empty(1)
+    a = np.empty((m, m))
+    b = np.empty(m)
+    z = np.empty(m)
+    cols = np.empty(m, dtype=np.int64)
+    for s in range(n):
+        i = 0  # gram, c and tol hold problem s alone
+        diag, norm = 0.0, 0.0
+        for k in range(m):
+            for q in range(k, m):
+                v = 0.0
+                for row in range(nrow):
+                    v += e[s, row, k] * e[s, row, q]
+                gram[0, k, q] = v
+                gram[0, q, k] = v
+            diag = max(diag, gram[0, k, k])
+            v = 0.0
+            for row in range(nrow):
+                v += e[s, row, k] * t[s, row]
+            c[0, k] = v
+        for row in range(nrow):
+            norm += t[s, row] ** 2
+        tol[0] = tolerance * np.sqrt(diag) * np.sqrt(norm)
+        u = out[s]
+        passive = start[s].copy()
+        steps = -1 if passive.any() else 0  # a guess is settled first, outside the count
+        while steps < iterations:
+            if steps >= 0:  # the column of largest gradient enters, while it would lower the residual
+                best, j = -INF, -1
+                for k in range(m):
+                    if not passive[k]:
+                        w = c[i, k]
+                        for q in range(m):
+                            w -= gram[i, k, q] * u[q]
+                        if w > best:
+                            best, j = w, k
+                if j < 0 or not best > tol[i]:
+                    break
+                passive[j] = True
+            steps += 1
+            for _ in range(m):
+                # the least squares solution z on the passive columns, the others held at 0
+                p = 0
+                top = 0.0 if passive.all() else 1.0  # the diagonal of batched's masked matrix
+                for k in range(m):
+                    if passive[k]:
+                        cols[p] = k
+                        p += 1
+                        top = max(top, gram[i, k, k])
+                for x in range(p):
+                    for y in range(p):
+                        a[x, y] = gram[i, cols[x], cols[y]]
+                    a[x, x] += ridge * top
+                    b[x] = c[i, cols[x]]
+                for col in range(p):  # Gaussian elimination with partial pivoting
+                    piv = col
+                    for r in range(col + 1, p):
+                        if abs(a[r, col]) > abs(a[piv, col]):
+                            piv = r
+                    if piv != col:
+                        for q in range(p):
+                            a[col, q], a[piv, q] = a[piv, q], a[col, q]
+                        b[col], b[piv] = b[piv], b[col]
+                    for r in range(col + 1, p):
+                        f = a[r, col] / a[col, col]
+                        for q in range(col, p):
+                            a[r, q] -= f * a[col, q]
+                        b[r] -= f * b[col]
+                for col in range(p - 1, -1, -1):
+                    v = b[col]
+                    for q in range(col + 1, p):
+                        v -= a[col, q] * z[q]
+                    z[col] = v / a[col, col]
+                blocked = False
+                for x in range(p):
+                    if not z[x] > 0:
+                        blocked = True
+                if not blocked:
+                    for k in range(m):
+                        u[k] = 0.0
+                    for x in range(p):
+                        u[cols[x]] = z[x]
+                    break
+                # step back towards u until the first component reaches 0, and drop that column
+                alpha, drop, undefined = INF, -1, False
+                for x in range(p):
+                    if not z[x] > 0:
+                        k = cols[x]
+                        den = u[k] - z[x]
+                        if den == 0.0 and u[k] == 0.0:  # 0 / 0, as numpy's NaN: no step at all
+                            if not undefined:
+                                undefined, drop = True, k
+                            continue
+                        ratio = u[k] / den if den != 0.0 else INF
+                        if not undefined and (drop < 0 or ratio < alpha):
+                            alpha, drop = ratio, k
+                if undefined:
+                    alpha = 0.0
+                elif alpha == INF:
+                    alpha = 1.0
+                alpha = min(max(alpha, 0.0), 1.0)
+                for x in range(p):
+                    k = cols[x]
+                    v = u[k] + alpha * (z[x] - u[k])
+                    if v > 0 and k != drop:
+                        u[k] = v
+                    else:
+                        u[k] = 0.0
+                        passive[k] = False
+        for k in range(m):
+            u[k] = max(u[k], 0.0)
+    return out

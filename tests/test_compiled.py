@@ -1,0 +1,84 @@
+"""compiled.py: the loops compiled by numba give the numpy forms' answers, and the bracket gives
+the same bracket with them or without them (numba missing)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import PAPER
+from scipy.optimize import nnls as scipy_nnls
+
+from robustness_cli import contact_model, measure, scenario
+from robustness_cli.minimum import certify, compiled, nnls
+
+pytest.importorskip("numba")
+
+
+def _problems(seed, n=400, r=7, m=13):
+    rng = np.random.default_rng(seed)
+    e = rng.standard_normal((n, r, m))
+    e[:, -1] = np.abs(e[:, -1])
+    e[: n // 3, :, 7] = e[: n // 3, :, 8]  # a column repeated, as a pattern picked twice
+    t = np.zeros((n, r))
+    t[:, -1] = 1.0
+    return e, t
+
+
+def _residual(e, t, u):
+    return np.linalg.norm(np.einsum("nrm,nm->nr", e, u) - t, axis=1)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_compiled_nnls_solves_what_the_batched_one_solves(seed):
+    e, t = _problems(seed)
+    rng = np.random.default_rng(seed + 10)
+    for guess in (None, rng.random((len(e), e.shape[2])) < 0.3):
+        fast, slow = compiled.nnls(e, t, guess), nnls.batched(e, t, guess)
+        assert np.all(fast >= 0)
+        np.testing.assert_allclose(_residual(e, t, fast), _residual(e, t, slow), rtol=1e-9, atol=1e-12)
+    for i in range(0, len(e), 7):
+        ref = scipy_nnls(e[i], t[i])[0]
+        assert _residual(e[i:i + 1], t[i:i + 1], fast[i:i + 1])[0] <= np.linalg.norm(e[i] @ ref - t[i]) + 1e-9
+
+
+def _bracket(name, overrides, cells):
+    sc = scenario.load(PAPER / name, overrides)
+    result = measure.evaluate(contact_model.build(sc), "paper", "fast")
+    b = certify.Bracket(result, certify.DEFAULT_GAP, cells, None, certify.DEFAULT_MEMORY)
+    b.run()
+    return b
+
+
+@pytest.mark.parametrize("name, overrides", [("corner.yaml", [("friction", 0.5)]),
+                                             ("tumbling.yaml", [("object.pose.angle_deg", 20)])])
+def test_the_compiled_facet_loop_gives_the_pools_values(name, overrides):
+    """z_j and its limiting facet at random directions, on pools with facets of b_f < 0 (the
+    tumbling box's) and b_f = 0."""
+    pool = _bracket(name, overrides, 2000).pool
+    rng = np.random.default_rng(0)
+    points = rng.standard_normal((3000, 6))
+    points /= np.linalg.norm(points, axis=1)[:, None]
+    patterns = rng.integers(0, len(pool.ids), len(points))
+    z, facet = compiled.limited(points, patterns, pool.normals, pool.offsets, pool.inverse, pool.first)
+    ref_z, ref_facet = pool.limited_pairs(points, patterns, compiled=False)
+    assert np.array_equal(np.isinf(z), np.isinf(ref_z)) and np.array_equal(z == 0, ref_z == 0)
+    finite = np.isfinite(ref_z)
+    np.testing.assert_allclose(z[finite], ref_z[finite], rtol=1e-12)
+    assert np.mean(facet == ref_facet) > 0.999  # ties of two facets may go either way by rounding
+    if name == "tumbling.yaml":
+        assert np.isneginf(ref_z).any() and (pool.offsets < 0).any()
+
+
+def test_the_bracket_is_the_same_without_numba(monkeypatch):
+    """Past COMPILED_AFTER cells the bracket takes the compiled loops; with numba missing it keeps
+    the numpy forms and reaches the same bracket."""
+    monkeypatch.setattr(certify, "COMPILED_AFTER", 0)
+    sc = scenario.load(PAPER / "corner.yaml", [("friction", 1.5)])
+    result = measure.evaluate(contact_model.build(sc), "paper", "fast")
+    fast = certify.certify(result)
+    monkeypatch.setattr(compiled, "_KERNELS", {})
+    assert not compiled.available()
+    slow = certify.certify(result)
+    assert fast.status == slow.status == "closed"
+    assert fast.upper == pytest.approx(slow.upper, rel=1e-12)
+    assert fast.lower == pytest.approx(slow.lower, rel=1e-6)
