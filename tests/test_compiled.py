@@ -67,6 +67,14 @@ def test_the_compiled_facet_loop_gives_the_pools_values(name, overrides):
     assert np.mean(facet == ref_facet) > 0.999  # ties of two facets may go either way by rounding
     if name == "tumbling.yaml":
         assert np.isneginf(ref_z).any() and (pool.offsets < 0).any()
+    # the largest over the patterns, exact below the cap and at least the cap above it
+    ref = pool.values(points).max(axis=1)
+    cap = float(np.median(ref))
+    top = compiled.most(points, pool.normals, pool.offsets, pool.inverse, pool.first, cap)
+    below = ref < cap
+    np.testing.assert_allclose(top[below], ref[below], rtol=1e-12)
+    assert np.all(top[~below] >= cap) and np.array_equal(top < cap, below)
+    np.testing.assert_array_equal(pool.most(points, cap, compiled=False), ref)
 
 
 def test_the_bracket_is_the_same_without_numba(monkeypatch):

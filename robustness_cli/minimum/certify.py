@@ -63,7 +63,8 @@ WEAKEST_FACETS = 2048  # facets of least b_f (not tried before) whose directions
 PROBES = 3  # exact evaluations per probing round, at the weakest cells' least-distance points
 MAX_PROBE_INTERVAL = 32  # rounds between probing rounds once probes stop finding new patterns
 POLISH_STEPS = 40
-COMPILED_AFTER = 20_000  # cells examined before the least-distance problems go to the compiled NNLS
+COMPILED_AFTER = 20_000  # cells examined, or
+COMPILED_FACETS = 20_000  # facets in the pool, before the bracket takes the compiled loops (compiled.py)
 STATUSES = ("closed", "budget", "not-certifiable")
 NO_EQUILIBRIUM = "no pattern holds the object even without a disturbance: there is nothing to bracket"
 
@@ -189,6 +190,11 @@ class Bracket:
             self.upper, self.upper_l, self.upper_words = float(res.minimax) / self.unit, l / np.linalg.norm(l), \
                 res.pattern_words
 
+    @property
+    def compiled(self) -> bool:
+        """Whether the run is long enough, or its pool large enough, to repay loading the compiled loops."""
+        return self.cells_seen >= COMPILED_AFTER or len(self.pool.offsets) >= COMPILED_FACETS
+
     # -- the upper side --------------------------------------------------------------------
     def exact(self, l):
         """z at unit direction l, exactly: a new upper bound and a new pattern for the pool."""
@@ -245,7 +251,7 @@ class Bracket:
             return
         rows = rows[np.argsort(pool.offsets[rows], kind="stable")[:WEAKEST_FACETS]]
         tried[rows] = True
-        best = pool.values(pool.normals[rows]).max(axis=1)
+        best = pool.most(pool.normals[rows], self.upper, self.compiled)
         for i in np.argsort(best, kind="stable")[:count]:
             if best[i] < self.upper:
                 self.polish(pool.normals[rows[i]])
@@ -344,7 +350,7 @@ class Bracket:
                 if quiet >= 2:
                     interval, quiet = min(2 * interval, MAX_PROBE_INTERVAL), 0
             known = len(mesh.verts)
-            mesh.compiled = self.cells_seen >= COMPILED_AFTER
+            mesh.compiled = self.compiled
             children = self._split(front.cells[sel], front.lower[sel])
             self._lowest_vertex(known)
             cl, cx, ca = self._bounds(children, np.concatenate([front.active[sel], front.active[sel]]), target)
@@ -405,7 +411,7 @@ class Bracket:
         if solve.any():
             lower[solve], x[solve], active[solve] = least_distance(self.mesh.verts[cells[solve]], g[solve],
                                                                    None if guess is None else guess[solve], target,
-                                                                   self.cells_seen >= COMPILED_AFTER)
+                                                                   self.compiled)
         return lower, x, active
 
     def _split(self, chosen, lower):

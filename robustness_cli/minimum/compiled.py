@@ -1,7 +1,8 @@
 """The bracket's two innermost loops compiled by numba (the optional extra ``fast``).
 
 - ``nnls``: the steps of nnls.batched, one problem after another;
-- ``limited``: z_j and its limiting facet at (direction, pattern) pairs, as FacetPool.limited.
+- ``limited``: z_j and its limiting facet at (direction, pattern) pairs, as FacetPool.limited;
+- ``most``: the largest z_j over the pool's patterns at directions, up to a cap.
 
 The bracket of --certify meets them as stacks of about a thousand small problems per round, each
 taking a number of steps of its own (NNLS) or a pattern of its own (a few dozen facets), so the
@@ -44,6 +45,14 @@ def limited(points, patterns, normals, offsets, inverse, first):
                             tolerances.FACET_PRODUCT, tolerances.VALUE_ATOL, tolerances.VALUE_RTOL)
 
 
+def most(points, normals, offsets, inverse, first, cap):
+    """max_j z_j at each unit direction of ``points`` over the pool's patterns (FacetPool.values
+    then the maximum), except that where it reaches ``cap`` some value >= cap is given."""
+    return _need("most")(np.ascontiguousarray(points, dtype=float), normals, offsets, inverse,
+                         np.asarray(first, dtype=np.int64), float(cap), tolerances.FACET_PRODUCT,
+                         tolerances.VALUE_ATOL, tolerances.VALUE_RTOL)
+
+
 def _need(name):
     kernels = _kernels()
     if not kernels:
@@ -62,51 +71,79 @@ def _kernels() -> dict:
             with warnings.catch_warnings():  # a cache it cannot write only costs the compilation again
                 warnings.simplefilter("ignore", numba.NumbaWarning)
                 jit = numba.njit(cache=True, nogil=True)
-                _KERNELS = {"nnls": jit(_lawson_hanson), "limited": jit(_limited)}
+                global _pattern_value
+                _pattern_value = jit(_pattern_value_loop)
+                _KERNELS = {"nnls": jit(_lawson_hanson), "limited": jit(_limited), "most": jit(_most)}
     return _KERNELS
 
 
 def _limited(points, patterns, normals, offsets, inverse, first, tol, atol, rtol):  # pragma: no cover - compiled
-    """The loop of ``limited`` (resisted.values and FacetPool.limited, one pair at a time)."""
+    """The loop of ``limited``, one (direction, pattern) pair at a time."""
     n = len(points)
     z = np.empty(n)
     facet = np.empty(n, dtype=np.int32)
     for t in range(n):
         p = patterns[t]
-        top, best, row = -INF, 0.0, -1  # the largest gauge; and of facets with b_f > 0, with its row
-        hi_neg, lo_neg, has_neg = INF, -INF, False
-        for f in range(first[p], first[p + 1]):
-            prod = 0.0
-            for d in range(6):
-                prod += points[t, d] * normals[f, d]
-            b = offsets[f]
-            if b < 0:
-                has_neg = True
-                if prod > tol:
-                    hi_neg = min(hi_neg, b / prod)
-                elif prod < -tol:
-                    lo_neg = max(lo_neg, b / prod)
-                else:
-                    lo_neg = INF  # p_f = 0 with b_f < 0: no zeta at all
-                continue
-            g = prod if prod > tol else 0.0
-            if b == 0:
-                if g > 0:  # beyond a facet through the zero disturbance: z_j = 0
-                    top = INF
-                continue
-            g = g * inverse[f]
-            top = max(top, g)
-            if g > best:
-                best, row = g, f
-        h = 1.0 / top if top > 0 else INF
-        if has_neg:
-            h = min(h, hi_neg)
-            slack = atol + rtol * (abs(h) if h != INF and h != -INF else 0.0)
-            if not lo_neg <= h + slack:
-                h = -INF
-        z[t] = h
-        facet[t] = row
+        z[t], facet[t] = _pattern_value(points[t], normals, offsets, inverse, first[p], first[p + 1], tol, atol, rtol)
     return z, facet
+
+
+def _most(points, normals, offsets, inverse, first, cap, tol, atol, rtol):  # pragma: no cover - compiled
+    """The loop of ``most``: the patterns in turn, until one reaches ``cap``."""
+    n = len(points)
+    out = np.empty(n)
+    for t in range(n):
+        best = -INF
+        for p in range(len(first) - 1):
+            if first[p + 1] > first[p]:
+                z, _ = _pattern_value(points[t], normals, offsets, inverse, first[p], first[p + 1], tol, atol, rtol)
+            else:
+                z = INF  # a pattern with no facet resists every disturbance
+            best = max(best, z)
+            if best >= cap:
+                break
+        out[t] = best
+    return out
+
+
+def _pattern_value_loop(point, normals, offsets, inverse, start, stop, tol, atol, rtol):  # pragma: no cover
+    """z_j at one unit direction from the facets start..stop of pattern j, as resisted.values, and
+    the row of the facet with b_f > 0 that limits it (-1 for none), as FacetPool.limited."""
+    top, best, row = -INF, 0.0, -1  # the largest gauge; and of facets with b_f > 0, with its row
+    hi_neg, lo_neg, has_neg = INF, -INF, False
+    for f in range(start, stop):
+        prod = 0.0
+        for d in range(6):
+            prod += point[d] * normals[f, d]
+        b = offsets[f]
+        if b < 0:
+            has_neg = True
+            if prod > tol:
+                hi_neg = min(hi_neg, b / prod)
+            elif prod < -tol:
+                lo_neg = max(lo_neg, b / prod)
+            else:
+                lo_neg = INF  # p_f = 0 with b_f < 0: no zeta at all
+            continue
+        g = prod if prod > tol else 0.0
+        if b == 0:
+            if g > 0:  # beyond a facet through the zero disturbance: z_j = 0
+                top = INF
+            continue
+        g = g * inverse[f]
+        top = max(top, g)
+        if g > best:
+            best, row = g, f
+    h = 1.0 / top if top > 0 else INF
+    if has_neg:
+        h = min(h, hi_neg)
+        slack = atol + rtol * (abs(h) if h != INF and h != -INF else 0.0)
+        if not lo_neg <= h + slack:
+            h = -INF
+    return h, row
+
+
+_pattern_value = None  # _pattern_value_loop compiled, which the other loops call (set by _kernels)
 
 
 def _lawson_hanson(e, t, start, iterations, ridge, tolerance):  # pragma: no cover - compiled

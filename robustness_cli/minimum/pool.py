@@ -97,6 +97,13 @@ class FacetPool:
             z[at], facet[at] = self.limited(int(p), directions[at])
         return z, facet
 
+    def most(self, directions, cap, compiled: bool = False) -> np.ndarray:
+        """max_j z_j at unit directions (n, 6) over the pool's patterns; where it reaches ``cap``,
+        a value >= cap (the compiled loop stops there)."""
+        if compiled and compiled_loops.available():
+            return compiled_loops.most(directions, self.normals, self.offsets, self.inverse, self.first, cap)
+        return self.values(directions).max(axis=1, initial=-INF)
+
     def values(self, directions) -> np.ndarray:
         """z_j at unit directions (n, 6) for every pool pattern: (n, P)."""
         d = np.atleast_2d(directions)
@@ -190,7 +197,10 @@ class VertexMesh:
         z = np.empty((self.n, len(new)))
         f = np.empty((self.n, len(new)), dtype=np.int32)
         for c, p in enumerate(new):
-            z[:, c], f[:, c] = self.pool.limited(p, self.verts)
+            if self.compiled:
+                z[:, c], f[:, c] = self.pool.limited_pairs(self.verts, np.full(self.n, p), compiled=True)
+            else:
+                z[:, c], f[:, c] = self.pool.limited(p, self.verts)
         self.computed += z.size
         cap = len(self._verts)
         self._gauge = _widen(self._gauge, z, cap)
