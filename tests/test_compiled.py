@@ -59,7 +59,7 @@ def test_the_compiled_facet_loop_gives_the_pools_values(name, overrides):
     points = rng.standard_normal((3000, 6))
     points /= np.linalg.norm(points, axis=1)[:, None]
     patterns = rng.integers(0, len(pool.ids), len(points))
-    z, facet = compiled.limited(points, patterns, pool.normals, pool.offsets, pool.inverse, pool.first)
+    z, facet = compiled.limited(points, patterns, pool.facet_table())
     ref_z, ref_facet = pool.limited_pairs(points, patterns, compiled=False)
     assert np.array_equal(np.isinf(z), np.isinf(ref_z)) and np.array_equal(z == 0, ref_z == 0)
     finite = np.isfinite(ref_z)
@@ -70,7 +70,7 @@ def test_the_compiled_facet_loop_gives_the_pools_values(name, overrides):
     # the largest over the patterns, exact below the cap and at least the cap above it
     ref = pool.values(points).max(axis=1)
     cap = float(np.median(ref))
-    top = compiled.most(points, pool.normals, pool.offsets, pool.inverse, pool.first, cap)
+    top = compiled.most(points, pool.facet_table(), cap)
     below = ref < cap
     np.testing.assert_allclose(top[below], ref[below], rtol=1e-12)
     assert np.all(top[~below] >= cap) and np.array_equal(top < cap, below)

@@ -37,19 +37,18 @@ def nnls(e, t, guess=None) -> np.ndarray:
                          tolerances.NNLS_ITERATIONS, tolerances.NNLS_RIDGE, tolerances.NNLS_TOLERANCE)
 
 
-def limited(points, patterns, normals, offsets, inverse, first):
+def limited(points, patterns, table):
     """z_j at unit direction points[t] for pool pattern patterns[t], and the row of the facet with
-    b_f > 0 that limits it (-1 for none): FacetPool.limited for many (direction, pattern) pairs."""
+    b_f > 0 that limits it (-1 for none): FacetPool.limited for many (direction, pattern) pairs.
+    ``table``: FacetPool.facet_table()."""
     return _need("limited")(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(patterns, dtype=np.int64),
-                            normals, offsets, inverse, np.asarray(first, dtype=np.int64),
-                            tolerances.FACET_PRODUCT, tolerances.VALUE_ATOL, tolerances.VALUE_RTOL)
+                            *table, tolerances.FACET_PRODUCT, tolerances.VALUE_ATOL, tolerances.VALUE_RTOL)
 
 
-def most(points, normals, offsets, inverse, first, cap):
+def most(points, table, cap):
     """max_j z_j at each unit direction of ``points`` over the pool's patterns (FacetPool.values
     then the maximum), except that where it reaches ``cap`` some value >= cap is given."""
-    return _need("most")(np.ascontiguousarray(points, dtype=float), normals, offsets, inverse,
-                         np.asarray(first, dtype=np.int64), float(cap), tolerances.FACET_PRODUCT,
+    return _need("most")(np.ascontiguousarray(points, dtype=float), *table, float(cap), tolerances.FACET_PRODUCT,
                          tolerances.VALUE_ATOL, tolerances.VALUE_RTOL)
 
 
@@ -73,30 +72,100 @@ def _kernels() -> dict:
                 jit = numba.njit(cache=True, nogil=True)
                 global _pattern_value
                 _pattern_value = jit(_pattern_value_loop)
+                global _block_values
+                _block_values = jit(_block_values_loop)
                 _KERNELS = {"nnls": jit(_lawson_hanson), "limited": jit(_limited), "most": jit(_most)}
     return _KERNELS
 
 
-def _limited(points, patterns, normals, offsets, inverse, first, tol, atol, rtol):  # pragma: no cover - compiled
-    """The loop of ``limited``, one (direction, pattern) pair at a time."""
+BLOCK = 8  # directions of one pattern that share each load of a facet in ``_limited``
+
+
+def _limited(points, patterns, columns, offsets, inverse, first, plain, tol, atol, rtol):  # pragma: no cover
+    """The loop of ``limited``: the pairs grouped by pattern, each facet read once for a block of
+    directions."""
     n = len(points)
     z = np.empty(n)
     facet = np.empty(n, dtype=np.int32)
-    for t in range(n):
-        p = patterns[t]
-        z[t], facet[t] = _pattern_value(points[t], normals, offsets, inverse, first[p], first[p + 1], tol, atol, rtol)
+    order = np.argsort(patterns, kind="mergesort")
+    at = 0
+    while at < n:
+        p = patterns[order[at]]
+        end = at
+        while end < n and patterns[order[end]] == p:
+            end += 1
+        for block in range(at, end, BLOCK):
+            _block_values(points, order[block:min(block + BLOCK, end)], columns, offsets, inverse, first[p],
+                          first[p + 1], plain[p], tol, atol, rtol, z, facet)
+        at = end
     return z, facet
 
 
-def _most(points, normals, offsets, inverse, first, cap, tol, atol, rtol):  # pragma: no cover - compiled
+def _block_values_loop(points, which, columns, offsets, inverse, start, stop, plain, tol, atol, rtol, z,
+                       facet):  # pragma: no cover - compiled
+    """z_j and the limiting facet (as resisted.values and FacetPool.limited) of one pattern
+    (facets start..stop) at the directions points[which], written to z[which] and facet[which].
+    ``plain``: every facet has b_f > 0."""
+    m = len(which)
+    pts = np.empty((m, 6))
+    for q in range(m):
+        for d in range(6):
+            pts[q, d] = points[which[q], d]
+    top = np.full(m, -INF)  # the largest gauge
+    best = np.zeros(m)  # and of the facets with b_f > 0, with its row
+    row = np.full(m, -1)
+    hi_neg = np.full(m, INF)
+    lo_neg = np.full(m, -INF)
+    for f in range(start, stop):
+        c0, c1, c2 = columns[0, f], columns[1, f], columns[2, f]
+        c3, c4, c5 = columns[3, f], columns[4, f], columns[5, f]
+        b, inv = offsets[f], inverse[f]
+        for q in range(m):
+            v = ((((pts[q, 0] * c0 + pts[q, 1] * c1) + pts[q, 2] * c2) + pts[q, 3] * c3) + pts[q, 4] * c4) \
+                + pts[q, 5] * c5
+            if plain or b > 0:
+                g = v * inv if v > tol else 0.0
+                if g > top[q]:
+                    top[q] = g
+                if g > best[q]:
+                    best[q], row[q] = g, f
+            elif b == 0:
+                if v > tol:  # beyond a facet through the zero disturbance: z_j = 0
+                    top[q] = INF
+            elif v > tol:
+                hi_neg[q] = min(hi_neg[q], b / v)
+            elif v < -tol:
+                lo_neg[q] = max(lo_neg[q], b / v)
+            else:
+                lo_neg[q] = INF  # p_f = 0 with b_f < 0: no zeta at all
+    for q in range(m):
+        h = 1.0 / top[q] if top[q] > 0 else INF
+        if not plain:
+            has_neg = False
+            for f in range(start, stop):
+                if offsets[f] < 0:
+                    has_neg = True
+                    break
+            if has_neg:
+                h = min(h, hi_neg[q])
+                slack = atol + rtol * (abs(h) if h != INF and h != -INF else 0.0)
+                if not lo_neg[q] <= h + slack:
+                    h = -INF
+        z[which[q]] = h
+        facet[which[q]] = row[q]
+
+
+def _most(points, columns, offsets, inverse, first, plain, cap, tol, atol, rtol):  # pragma: no cover
     """The loop of ``most``: the patterns in turn, until one reaches ``cap``."""
     n = len(points)
     out = np.empty(n)
+    scratch = np.empty(max(1, np.max(first[1:] - first[:-1])) if len(first) > 1 else 1)
     for t in range(n):
         best = -INF
         for p in range(len(first) - 1):
             if first[p + 1] > first[p]:
-                z, _ = _pattern_value(points[t], normals, offsets, inverse, first[p], first[p + 1], tol, atol, rtol)
+                z, _ = _pattern_value(points[t], columns, offsets, inverse, first[p], first[p + 1], plain[p],
+                                      scratch, tol, atol, rtol)
             else:
                 z = INF  # a pattern with no facet resists every disturbance
             best = max(best, z)
@@ -106,34 +175,51 @@ def _most(points, normals, offsets, inverse, first, cap, tol, atol, rtol):  # pr
     return out
 
 
-def _pattern_value_loop(point, normals, offsets, inverse, start, stop, tol, atol, rtol):  # pragma: no cover
+def _pattern_value_loop(point, columns, offsets, inverse, start, stop, plain, prod, tol, atol,
+                        rtol):  # pragma: no cover - compiled
     """z_j at one unit direction from the facets start..stop of pattern j, as resisted.values, and
-    the row of the facet with b_f > 0 that limits it (-1 for none), as FacetPool.limited."""
+    the row of the facet with b_f > 0 that limits it (-1 for none), as FacetPool.limited.
+    ``plain``: every facet has b_f > 0 (no branch per facet then); ``prod``: scratch space."""
+    k = stop - start
+    p0, p1, p2, p3, p4, p5 = point[0], point[1], point[2], point[3], point[4], point[5]
+    for f in range(k):  # the products u_f . l, in the order of a dot product
+        g = start + f
+        prod[f] = ((((p0 * columns[0, g] + p1 * columns[1, g]) + p2 * columns[2, g]) + p3 * columns[3, g])
+                   + p4 * columns[4, g]) + p5 * columns[5, g]
+    if plain:
+        top = 0.0
+        for f in range(k):
+            v = prod[f]
+            top = max(top, v * inverse[start + f] if v > tol else 0.0)
+        if not top > 0:
+            return INF, -1
+        for f in range(k):
+            v = prod[f]
+            if v > tol and v * inverse[start + f] == top:
+                return 1.0 / top, start + f
     top, best, row = -INF, 0.0, -1  # the largest gauge; and of facets with b_f > 0, with its row
     hi_neg, lo_neg, has_neg = INF, -INF, False
-    for f in range(start, stop):
-        prod = 0.0
-        for d in range(6):
-            prod += point[d] * normals[f, d]
-        b = offsets[f]
+    for f in range(k):
+        v = prod[f]
+        b = offsets[start + f]
         if b < 0:
             has_neg = True
-            if prod > tol:
-                hi_neg = min(hi_neg, b / prod)
-            elif prod < -tol:
-                lo_neg = max(lo_neg, b / prod)
+            if v > tol:
+                hi_neg = min(hi_neg, b / v)
+            elif v < -tol:
+                lo_neg = max(lo_neg, b / v)
             else:
                 lo_neg = INF  # p_f = 0 with b_f < 0: no zeta at all
             continue
-        g = prod if prod > tol else 0.0
+        g = v if v > tol else 0.0
         if b == 0:
             if g > 0:  # beyond a facet through the zero disturbance: z_j = 0
                 top = INF
             continue
-        g = g * inverse[f]
+        g = g * inverse[start + f]
         top = max(top, g)
         if g > best:
-            best, row = g, f
+            best, row = g, start + f
     h = 1.0 / top if top > 0 else INF
     if has_neg:
         h = min(h, hi_neg)
@@ -143,7 +229,9 @@ def _pattern_value_loop(point, normals, offsets, inverse, start, stop, tol, atol
     return h, row
 
 
-_pattern_value = None  # _pattern_value_loop compiled, which the other loops call (set by _kernels)
+# the loops that the others call, compiled (set by _kernels)
+_pattern_value = None
+_block_values = None
 
 
 def _lawson_hanson(e, t, start, iterations, ridge, tolerance):  # pragma: no cover - compiled

@@ -31,6 +31,7 @@ class FacetPool:
         self.cliffs = np.zeros((0, 6))  # facets with b_f = 0, beyond which z_j = 0
         self.cliff_owner = np.zeros(0, dtype=np.int64)
         self.rejected: dict = {}  # pattern key -> why it cannot enter
+        self._table = None  # (facets, facet_table()) once asked for
 
     def add(self, key, pattern) -> bool:
         """Enter a pattern; False when it is already in, or cannot enter (see ``rejected``)."""
@@ -52,8 +53,20 @@ class FacetPool:
         return True
 
     def nbytes(self) -> int:
-        return sum(a.nbytes for a in (self.normals, self.offsets, self.inverse, self.first, self.cliffs,
-                                      self.cliff_owner))
+        table = self._table[1][0].nbytes if self._table is not None else 0
+        return table + sum(a.nbytes for a in (self.normals, self.offsets, self.inverse, self.first, self.cliffs,
+                                              self.cliff_owner))
+
+    def facet_table(self):
+        """The facets as the compiled loops read them: normals as six columns (6, F), offsets,
+        1/b_f, the first row of each pattern, and whether each pattern has only facets with
+        b_f > 0. Kept until a pattern enters."""
+        if self._table is None or self._table[0] != len(self.offsets):
+            plain = np.array([bool(np.all(self.offsets[self.rows_of(p)] > 0)) for p in range(len(self.ids))],
+                             dtype=np.bool_)
+            self._table = (len(self.offsets), (np.ascontiguousarray(self.normals.T), self.offsets, self.inverse,
+                                               self.first.astype(np.int64), plain))
+        return self._table[1]
 
     def rows_of(self, p: int) -> slice:
         return slice(int(self.first[p]), int(self.first[p + 1]))
@@ -90,7 +103,7 @@ class FacetPool:
         """``limited`` at unit direction directions[t] for pool pattern patterns[t]: (n,), (n,).
         ``compiled`` takes the compiled loop where numba is installed."""
         if compiled and compiled_loops.available():
-            return compiled_loops.limited(directions, patterns, self.normals, self.offsets, self.inverse, self.first)
+            return compiled_loops.limited(directions, patterns, self.facet_table())
         z, facet = np.empty(len(patterns)), np.empty(len(patterns), dtype=np.int32)
         for p in np.unique(patterns):
             at = np.flatnonzero(patterns == p)
@@ -101,7 +114,7 @@ class FacetPool:
         """max_j z_j at unit directions (n, 6) over the pool's patterns; where it reaches ``cap``,
         a value >= cap (the compiled loop stops there)."""
         if compiled and compiled_loops.available():
-            return compiled_loops.most(directions, self.normals, self.offsets, self.inverse, self.first, cap)
+            return compiled_loops.most(directions, self.facet_table(), cap)
         return self.values(directions).max(axis=1, initial=-INF)
 
     def values(self, directions) -> np.ndarray:
