@@ -9,7 +9,7 @@ from conftest import PAPER
 from scipy.optimize import nnls as scipy_nnls
 
 from robustness_cli import contact_model, measure, scenario
-from robustness_cli.minimum import certify, compiled, nnls
+from robustness_cli.minimum import certify, compiled, nnls, tiling
 
 pytest.importorskip("numba")
 
@@ -39,6 +39,31 @@ def test_the_compiled_nnls_solves_what_the_batched_one_solves(seed):
     for i in range(0, len(e), 7):
         ref = scipy_nnls(e[i], t[i])[0]
         assert _residual(e[i:i + 1], t[i:i + 1], fast[i:i + 1])[0] <= np.linalg.norm(e[i] @ ref - t[i]) + 1e-9
+
+
+def test_the_compiled_joint_bounds_are_the_numpy_ones():
+    """tiling.least_distance both ways, cold and started from dual weights with a target (cells
+    decided by the guess alone among them), degenerate cells included."""
+    dirs, cells = tiling.first_tiling()
+    rng = np.random.default_rng(4)
+    verts = dirs[cells[rng.integers(0, len(cells), 1500)]] + 0.05 * rng.standard_normal((1500, 6, 6))
+    verts /= np.linalg.norm(verts, axis=2)[:, :, None]
+    verts[7, 3] = verts[7, 2]  # a degenerate cell: bounded by 0
+    gauges = rng.uniform(0.2, 1.0, (1500, 7, 6))
+    gauges[::5, 2] = gauges[::5, 1]  # a pattern picked twice
+    cold = tiling.least_distance(verts, gauges)
+    fast = tiling.least_distance(verts, gauges, compiled=True)
+    assert cold[0][7] == fast[0][7] == 0.0
+    np.testing.assert_allclose(fast[0], cold[0], rtol=1e-12)
+    guess = cold[2] * (rng.random(cold[2].shape) < 0.8)
+    for target in (float(np.median(cold[0])), np.inf):
+        slow = tiling.least_distance(verts, gauges, guess, target)
+        fast = tiling.least_distance(verts, gauges, guess, target, compiled=True)
+        np.testing.assert_allclose(fast[0], slow[0], rtol=1e-12)
+        assert fast[0][7] == slow[0][7] == 0.0
+        rest = np.arange(len(verts)) != 7  # (LAPACK may find the degenerate cell not quite singular)
+        assert np.array_equal(np.isnan(fast[1][rest]), np.isnan(slow[1][rest]))  # the same cells solved
+        np.testing.assert_allclose(fast[2][rest], slow[2][rest], rtol=1e-9, atol=1e-12)
 
 
 def _bracket(name, overrides, cells):

@@ -52,6 +52,19 @@ def most(points, table, cap):
                          tolerances.VALUE_ATOL, tolerances.VALUE_RTOL)
 
 
+def least_distance(vertices, gauges, guess, target):
+    """tiling.least_distance(vertices, gauges, guess, target), one cell after another in the
+    compiled loop: (bounds, minimisers, dual weights)."""
+    n, k = gauges.shape[0], gauges.shape[1]
+    has_guess = guess is not None and target is not None
+    start = np.ascontiguousarray(guess, dtype=float) if guess is not None else np.zeros((n, 6 + k))
+    return _need("least_distance")(
+        np.ascontiguousarray(vertices, dtype=float), np.ascontiguousarray(gauges, dtype=float), start,
+        guess is not None, has_guess, INF if target is None else float(target), tolerances.WITNESS_SLACK,
+        tolerances.BOUND_ROUNDING, tolerances.BOUND_SAFETY, tolerances.NNLS_ITERATIONS, tolerances.NNLS_RIDGE,
+        tolerances.NNLS_TOLERANCE)
+
+
 def _need(name):
     kernels = _kernels()
     if not kernels:
@@ -74,7 +87,11 @@ def _kernels() -> dict:
                 _pattern_value = jit(_pattern_value_loop)
                 global _block_values
                 _block_values = jit(_block_values_loop)
-                _KERNELS = {"nnls": jit(_lawson_hanson), "limited": jit(_limited), "most": jit(_most)}
+                global _nnls_stack, _dual_bound
+                _dual_bound = jit(_dual_bound_loop)
+                _nnls_stack = jit(_lawson_hanson)
+                _KERNELS = {"nnls": _nnls_stack, "limited": jit(_limited), "most": jit(_most),
+                            "least_distance": jit(_least_distance)}
     return _KERNELS
 
 
@@ -232,6 +249,8 @@ def _pattern_value_loop(point, columns, offsets, inverse, start, stop, plain, pr
 # the loops that the others call, compiled (set by _kernels)
 _pattern_value = None
 _block_values = None
+_nnls_stack = None
+_dual_bound = None
 
 
 def _lawson_hanson(e, t, start, iterations, ridge, tolerance):  # pragma: no cover - compiled
@@ -352,3 +371,135 @@ def _lawson_hanson(e, t, start, iterations, ridge, tolerance):  # pragma: no cov
         for k in range(m):
             u[k] = max(u[k], 0.0)
     return out
+
+
+def _least_distance(vertices, gauges, guess, started, decide, target, slack, rounding, safety, iterations, ridge,
+                    tolerance):  # pragma: no cover - compiled
+    """The loop of ``least_distance``: per cell, A = [V^-T; G V^-T] with unit rows, the guess's
+    bound and point (``decide``: whether they may settle the cell against ``target``), the NNLS of
+    the dual started from the guess's columns (``started``) and the bound of its answer."""
+    n, k = gauges.shape[0], gauges.shape[1]
+    m = 6 + k
+    lower = np.zeros(n)
+    x = np.full((n, 6), np.nan)
+    u = np.zeros((n, m))
+    lu = np.empty((6, 6))
+    dual = np.empty((6, 6))
+    piv = np.empty(6, dtype=np.int64)
+    a = np.empty((m, 6))
+    b = np.empty(m)
+    e = np.empty((1, 7, m))
+    t = np.zeros((1, 7))
+    t[0, 6] = 1.0
+    start = np.empty((1, m), dtype=np.bool_)
+    point = np.empty(6)
+    for i in range(n):
+        # LU of V^T with partial pivoting: its determinant, then its inverse (rows: the cone's facets)
+        for r in range(6):
+            piv[r] = r
+            for c in range(6):
+                lu[r, c] = vertices[i, c, r]
+        det = 1.0
+        for col in range(6):
+            best = col
+            for r in range(col + 1, 6):
+                if abs(lu[r, col]) > abs(lu[best, col]):
+                    best = r
+            if best != col:
+                for c in range(6):
+                    lu[col, c], lu[best, c] = lu[best, c], lu[col, c]
+                piv[col], piv[best] = piv[best], piv[col]
+                det = -det
+            det *= lu[col, col]
+            if lu[col, col] == 0.0:
+                break
+            for r in range(col + 1, 6):
+                lu[r, col] /= lu[col, col]
+                for c in range(col + 1, 6):
+                    lu[r, c] -= lu[r, col] * lu[col, c]
+        if not abs(det) > 0:
+            continue  # a degenerate cell: bounded by 0 (still valid)
+        for c in range(6):  # column c of the inverse: L U y = P e_c
+            for r in range(6):
+                v = 1.0 if piv[r] == c else 0.0
+                for q in range(r):
+                    v -= lu[r, q] * dual[q, c]
+                dual[r, c] = v
+            for r in range(5, -1, -1):
+                v = dual[r, c]
+                for q in range(r + 1, 6):
+                    v -= lu[r, q] * dual[q, c]
+                dual[r, c] = v / lu[r, r]
+        for r in range(6):
+            for d in range(6):
+                a[r, d] = dual[r, d]
+            b[r] = 0.0
+        for j in range(k):
+            for d in range(6):
+                v = 0.0
+                for q in range(6):
+                    v += gauges[i, j, q] * dual[q, d]
+                a[6 + j, d] = v
+            b[6 + j] = 1.0
+        for r in range(m):
+            norm = 0.0
+            for d in range(6):
+                norm += a[r, d] ** 2
+            norm = np.sqrt(norm)
+            if norm > 0:
+                for d in range(6):
+                    a[r, d] /= norm
+                b[r] /= norm
+        if decide:
+            lo = _dual_bound(a, b, guess[i], point, rounding, safety)
+            finite, ok, size = True, True, 0.0
+            for d in range(6):
+                finite = finite and np.isfinite(point[d])
+                size += point[d] ** 2
+            if finite:
+                for r in range(m):
+                    v = 0.0
+                    for d in range(6):
+                        v += a[r, d] * point[d]
+                    if not v >= b[r] - slack:
+                        ok = False
+            if (finite and ok and np.sqrt(size) < target) or lo >= target:
+                lower[i] = lo
+                for d in range(6):
+                    x[i, d] = point[d]
+                for r in range(m):
+                    u[i, r] = guess[i, r]
+                continue
+        for r in range(m):
+            for d in range(6):
+                e[0, d, r] = a[r, d]
+            e[0, 6, r] = b[r]
+            start[0, r] = started and guess[i, r] > 0
+        w = _nnls_stack(e, t, start, iterations, ridge, tolerance)
+        for r in range(m):
+            u[i, r] = w[0, r]
+        lower[i] = _dual_bound(a, b, u[i], point, rounding, safety)
+        for d in range(6):
+            x[i, d] = point[d]
+    return lower, x, u
+
+
+def _dual_bound_loop(a, b, w, point, rounding, safety):  # pragma: no cover - compiled
+    """tiling._dual_bound for one cell: the bound of dual weights w, its primal point into ``point``."""
+    num, total = 0.0, 0.0
+    for r in range(len(b)):
+        num += b[r] * w[r]
+        total += w[r]
+    den = 0.0
+    for d in range(6):
+        g = 0.0
+        for r in range(len(b)):
+            g += a[r, d] * w[r]
+        point[d] = g / (1.0 - num) if 1.0 - num != 0.0 else (np.nan if g == 0.0 else np.copysign(INF, g))
+        den += g * g
+    den = np.sqrt(den) + rounding * total
+    if den > 0:
+        lower = num / den
+    else:
+        lower = INF if num > 0 else 0.0
+    return max(lower * (1.0 - safety), 0.0)

@@ -57,6 +57,8 @@ def least_distance(vertices, gauges, guess=None, target=None,
     minimisers x (n, 6) (NaN where there is none; for a cell decided below the target, its point)
     and the dual weights (n, 6 + K)."""
     n, k = gauges.shape[0], gauges.shape[1]
+    if compiled and n and compiled_loops.available():
+        return compiled_loops.least_distance(vertices, gauges, guess, target)
     lower = np.zeros(n)
     x = np.full((n, 6), np.nan)
     u = np.zeros((n, 6 + k))
