@@ -102,6 +102,27 @@ def test_the_compiled_facet_loop_gives_the_pools_values(name, overrides):
     np.testing.assert_array_equal(pool.most(points, cap, compiled=False), ref)
 
 
+@pytest.mark.parametrize("name, overrides", [("push-stationary.yaml", []), ("corner.yaml", [("friction", 0.5)]),
+                                             ("tumbling.yaml", [("object.pose.angle_deg", 20)])])
+def test_the_compiled_cell_loops_pick_and_cut_as_numpy_does(name, overrides):
+    """On a bracket's frontier: the patterns of the joint bounds and their gauges are identical,
+    and the cuts along cliffs the same edges at the same fractions."""
+    b = _bracket(name, overrides, 20_000)
+    cells, lower = b.front.cells[:b.front.n], b.front.lower[:b.front.n]
+    for fast, slow in zip(compiled.joint_rows(b.mesh.gauge, cells), certify.joint_rows(b.mesh.gauge, cells),
+                          strict=True):
+        np.testing.assert_array_equal(fast, slow)
+    pts = b.mesh.verts[cells]
+    ia, ib = np.triu_indices(6, 1)
+    length = ((pts[:, ia] - pts[:, ib]) ** 2).sum(axis=2)
+    zc = b.mesh.gauge[cells]
+    edge, where = b._cliffs(pts, np.where(np.isnan(zc), -np.inf, zc), lower, length)
+    fast_edge, fast_where = compiled.cliff_cuts(pts, b.mesh.gauge, cells, lower, length, b.pool)
+    assert (edge >= 0).sum() > 100
+    np.testing.assert_array_equal(fast_edge, edge)
+    np.testing.assert_allclose(fast_where, where, rtol=1e-12, atol=1e-15)
+
+
 def test_the_bracket_is_the_same_without_numba(monkeypatch):
     """Past COMPILED_AFTER cells the bracket takes the compiled loops; with numba missing it keeps
     the numpy forms and reaches the same bracket."""

@@ -48,6 +48,7 @@ import numpy as np
 from .. import limits, tolerances
 from ..errors import InputError
 from ..shapes import geometry
+from . import compiled as compiled_loops
 from .exact import ExactValue
 from .pool import FacetPool, Frontier, VertexMesh
 from .tiling import first_tiling, least_distance, longest_edges, min_norm_point, probe_point
@@ -390,22 +391,15 @@ class Bracket:
         ``target``, a cell they decide (tiling.least_distance) needs no solver: one decided below
         keeps a weaker bound (its parent's holds for it too). Returns the bounds, the
         least-distance points and the dual weights."""
-        zc = self.mesh.gauge[cells]  # (n, 6, P); NaN: not computed, not positive
-        zc = np.where(np.isnan(zc), -INF, zc)
-        usable = np.all(zc > 0.0, axis=1)
         lower = np.zeros(len(cells))
         x = np.full((len(cells), 6), np.nan)
         active = np.zeros((len(cells), 6 + 7))
-        some = usable.any(axis=1)
+        if self.compiled and compiled_loops.available():
+            g, some, unbounded = compiled_loops.joint_rows(self.mesh.gauge, cells)
+        else:
+            g, some, unbounded = joint_rows(self.mesh.gauge, cells)
         if not some.any():
             return lower, x, active
-        score = np.where(usable[:, None, :], zc, -INF)
-        pick = np.concatenate([np.argmax(score, axis=2),
-                               np.argmax(np.where(usable, zc.min(axis=1), -INF), axis=1)[:, None]], axis=1)
-        zp = np.take_along_axis(zc, pick[:, None, :], axis=2)  # (n, 6, 7)
-        with np.errstate(divide="ignore"):
-            g = np.where(np.isinf(zp), 0.0, 1.0 / zp).transpose(0, 2, 1)  # (n, 7, 6)
-        unbounded = some & np.any(np.all(g == 0.0, axis=2), axis=1)  # a pattern resists everything there
         lower[unbounded] = INF
         solve = some & ~unbounded
         if solve.any():
@@ -423,8 +417,11 @@ class Bracket:
         ia, ib = np.triu_indices(6, 1)
         length = ((pts[:, ia] - pts[:, ib]) ** 2).sum(axis=2)
         edge = np.argmax(length, axis=1)
-        zc = mesh.gauge[chosen]
-        cut_edge, cut_frac = self._cliffs(pts, np.where(np.isnan(zc), -INF, zc), lower, length)
+        if self.compiled and compiled_loops.available():
+            cut_edge, cut_frac = compiled_loops.cliff_cuts(pts, mesh.gauge, chosen, lower, length, self.pool)
+        else:
+            zc = mesh.gauge[chosen]
+            cut_edge, cut_frac = self._cliffs(pts, np.where(np.isnan(zc), -INF, zc), lower, length)
         longest = length.max(axis=1) ** 2.5
         shape = np.divide(np.abs(np.linalg.det(pts)), longest, out=np.zeros(k), where=longest > 0)
         cut_edge[shape < tolerances.CUT_SHAPE] = -1  # a degraded cell is bisected, which restores it
@@ -522,6 +519,25 @@ class Bracket:
                          self.cells_seen, z.lp_solves if z else 0, time.perf_counter() - self.t0, status, note,
                          self.gap, self.budget, len(self.pool.ids) if hasattr(self, "pool") else 0,
                          self.memory, self.peak / (1 << 20), trace)
+
+
+def joint_rows(gauge, cells):
+    """The patterns of each cell's joint bound and their gauges: of the patterns positive at all
+    six vertices, the best at each vertex and the best in the worst case. ``gauge`` (V, P) holds
+    z_j at the vertices (NaN: not computed, taken as not positive). Returns g (n, 7, 6) with
+    g_jk = 1/z_j(v_k) (0 where unbounded), whether each cell has such a pattern, and whether
+    one of them is unbounded at every vertex (it resists everything there)."""
+    zc = gauge[cells]  # (n, 6, P)
+    zc = np.where(np.isnan(zc), -INF, zc)
+    usable = np.all(zc > 0.0, axis=1)
+    some = usable.any(axis=1)
+    score = np.where(usable[:, None, :], zc, -INF)
+    pick = np.concatenate([np.argmax(score, axis=2),
+                           np.argmax(np.where(usable, zc.min(axis=1), -INF), axis=1)[:, None]], axis=1)
+    zp = np.take_along_axis(zc, pick[:, None, :], axis=2)  # (n, 6, 7)
+    with np.errstate(divide="ignore"):
+        g = np.where(np.isinf(zp), 0.0, 1.0 / zp).transpose(0, 2, 1)  # (n, 7, 6)
+    return g, some, some & np.any(np.all(g == 0.0, axis=2), axis=1)
 
 
 def relative_gap(lower, upper) -> float:

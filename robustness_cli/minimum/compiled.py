@@ -65,6 +65,22 @@ def least_distance(vertices, gauges, guess, target):
         tolerances.NNLS_TOLERANCE)
 
 
+def joint_rows(gauge, cells):
+    """certify.joint_rows(gauge, cells), one cell after another in the compiled loop."""
+    return _need("joint_rows")(np.ascontiguousarray(gauge, dtype=float), np.ascontiguousarray(cells, dtype=np.int64))
+
+
+def cliff_cuts(points, gauge, cells, lower, length, pool):
+    """Bracket._cliffs for the cells (vertex indices) ``cells`` with vertices ``points``, one
+    cell after another in the compiled loop: (edge or -1, fraction) per cell."""
+    owner = pool.cliff_owner  # nondecreasing: each pattern's cliffs enter with it
+    first = np.searchsorted(owner, np.arange(len(pool.ids) + 1)).astype(np.int64)
+    return _need("cliff_cuts")(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(gauge, dtype=float),
+                               np.ascontiguousarray(cells, dtype=np.int64), np.ascontiguousarray(lower, dtype=float),
+                               np.ascontiguousarray(length, dtype=float), np.ascontiguousarray(pool.cliffs),
+                               first, tolerances.FACET_PRODUCT, tolerances.CUT_EDGE_RATIO, tolerances.CUT_FRACTION)
+
+
 def _need(name):
     kernels = _kernels()
     if not kernels:
@@ -91,7 +107,8 @@ def _kernels() -> dict:
                 _dual_bound = jit(_dual_bound_loop)
                 _nnls_stack = jit(_lawson_hanson)
                 _KERNELS = {"nnls": _nnls_stack, "limited": jit(_limited), "most": jit(_most),
-                            "least_distance": jit(_least_distance)}
+                            "least_distance": jit(_least_distance), "joint_rows": jit(_joint_rows),
+                            "cliff_cuts": jit(_cliff_cuts)}
     return _KERNELS
 
 
@@ -503,3 +520,95 @@ def _dual_bound_loop(a, b, w, point, rounding, safety):  # pragma: no cover - co
     else:
         lower = INF if num > 0 else 0.0
     return max(lower * (1.0 - safety), 0.0)
+
+
+def _joint_rows(gauge, cells):  # pragma: no cover - compiled
+    """The loop of ``joint_rows``: per cell, the usable patterns' best at each vertex and best
+    least value (the first of equals, as numpy's argmax), and their gauges."""
+    n, patterns = len(cells), gauge.shape[1]
+    g = np.zeros((n, 7, 6))
+    some = np.zeros(n, dtype=np.bool_)
+    unbounded = np.zeros(n, dtype=np.bool_)
+    pick = np.zeros(7, dtype=np.int64)
+    for i in range(n):
+        top = np.full(7, -INF)
+        for k in range(7):
+            pick[k] = 0
+        for p in range(patterns):
+            least = INF
+            for k in range(6):
+                v = gauge[cells[i, k], p]
+                if not v > 0.0:  # NaN included
+                    least = -INF
+                    break
+                least = min(least, v)
+            if least == -INF:
+                continue
+            some[i] = True
+            for k in range(6):
+                v = gauge[cells[i, k], p]
+                if v > top[k]:
+                    top[k], pick[k] = v, p
+            if least > top[6]:
+                top[6], pick[6] = least, p
+        if not some[i]:
+            continue
+        for j in range(7):
+            everywhere = True
+            for k in range(6):
+                v = gauge[cells[i, k], pick[j]]
+                g[i, j, k] = 0.0 if v == INF else 1.0 / v
+                everywhere = everywhere and v == INF
+            if everywhere:
+                unbounded[i] = True
+    return g, some, unbounded
+
+
+def _cliff_cuts(points, gauge, cells, lower, length, cliffs, first, eps, edge_ratio,
+                fraction):  # pragma: no cover - compiled
+    """The loop of ``cliff_cuts``: per cell, the promising pattern of greatest least positive
+    value, and the crossing of one of its cliffs with the longest edge long enough, away from
+    its ends (the first of equals, edges and cliffs in Bracket._cliffs's order)."""
+    k, patterns = len(cells), gauge.shape[1]
+    edge = np.full(k, -1)
+    where = np.zeros(k)
+    ia = np.empty(15, dtype=np.int64)
+    ib = np.empty(15, dtype=np.int64)
+    e = 0
+    for a in range(6):
+        for b in range(a + 1, 6):
+            ia[e], ib[e] = a, b
+            e += 1
+    for i in range(k):
+        best, score = -1, -INF
+        for p in range(patterns):
+            least, most, everywhere = INF, -INF, True
+            for v in range(6):
+                z = gauge[cells[i, v], p]
+                if z > 0:
+                    least = min(least, z)
+                    most = max(most, z)
+                else:  # NaN included
+                    everywhere = False
+            if not everywhere and most > lower[i] and least > score:
+                best, score = p, least
+        if best < 0 or first[best + 1] == first[best]:
+            continue
+        longest = 0.0
+        for e in range(15):
+            longest = max(longest, length[i, e])
+        top = 0.0
+        for e in range(15):
+            if not length[i, e] >= edge_ratio * longest:
+                continue
+            for c in range(first[best], first[best + 1]):
+                sa, sb = 0.0, 0.0
+                for d in range(6):
+                    sa += points[i, ia[e], d] * cliffs[c, d]
+                    sb += points[i, ib[e], d] * cliffs[c, d]
+                if not ((sa > eps and sb < -eps) or (sa < -eps and sb > eps)):
+                    continue
+                frac = sa / (sa - sb)
+                if fraction < frac < 1.0 - fraction and length[i, e] > top:
+                    top, edge[i], where[i] = length[i, e], e, frac
+    return edge, where
