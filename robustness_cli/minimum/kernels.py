@@ -17,7 +17,7 @@ BLOCK = 8  # directions of one pattern that share each load of a facet in ``limi
 
 
 @jit
-def limited(points, patterns, columns, offsets, inverse, first, plain, tol, atol, rtol):
+def limited(points, patterns, columns, offsets, inverse, radius, first, plain, tol, atol, rtol):
     """The loop of ``limited``: the pairs grouped by pattern, each facet read once for a block of
     directions."""
     n = len(points)
@@ -31,18 +31,44 @@ def limited(points, patterns, columns, offsets, inverse, first, plain, tol, atol
         while end < n and patterns[order[end]] == p:
             end += 1
         for block in range(at, end, BLOCK):
-            block_values(points, order[block:min(block + BLOCK, end)], columns, offsets, inverse, first[p],
-                          first[p + 1], plain[p], tol, atol, rtol, z, facet)
+            block_values(points, order[block:min(block + BLOCK, end)], columns, offsets, inverse, radius, first[p],
+                         first[p + 1], plain[p], tol, atol, rtol, z, facet)
         at = end
     return z, facet
 
 
 @jit
-def block_values(points, which, columns, offsets, inverse, start, stop, plain, tol, atol, rtol, z,
-                       facet):
+def most(points, columns, offsets, inverse, radius, first, plain, cap, tol, atol, rtol):
+    """The loop of ``most``: the patterns in turn, until one reaches ``cap``."""
+    n = len(points)
+    out = np.empty(n)
+    z = np.empty(1)
+    facet = np.empty(1, dtype=np.int32)
+    for t in range(n):
+        which = np.array([t])
+        best = -INF
+        for p in range(len(first) - 1):
+            if first[p + 1] > first[p]:
+                block_values(points, which, columns, offsets, inverse, radius, first[p], first[p + 1], plain[p],
+                             tol, atol, rtol, z, facet)
+                value = z[0]
+            else:
+                value = INF  # a pattern with no facet resists every disturbance
+            best = max(best, value)
+            if best >= cap:
+                break
+        out[t] = best
+    return out
+
+
+@jit
+def block_values(points, which, columns, offsets, inverse, radius, start, stop, plain, tol, atol, rtol, z, facet):
     """z_j and the limiting facet (as resisted.values and FacetPool.limited) of one pattern
-    (facets start..stop) at the directions points[which], written to z[which] and facet[which].
-    ``plain``: every facet has b_f > 0."""
+    (facets start..stop, ascending in b_f / |u_f|) at the directions points[which], written to
+    z[which] and facet[which] (``z`` of length 1: a block of one direction). ``plain``: every facet
+    has b_f > 0. Once b_f / |u_f| exceeds z_j at every direction of the block, no later facet can
+    lower z_j (u_f . l <= |u_f|): they are not read. (Where z_j < 0 the facet given may then
+    differ from FacetPool.limited's; it is used only where z_j > 0.)"""
     m = len(which)
     pts = np.empty((m, 6))
     for q in range(m):
@@ -53,10 +79,22 @@ def block_values(points, which, columns, offsets, inverse, start, stop, plain, t
     row = np.full(m, -1)
     hi_neg = np.full(m, INF)
     lo_neg = np.full(m, -INF)
+    has_neg = False
     for f in range(start, stop):
+        if (f - start) % BLOCK == 0 and radius[f] > 0:  # (every facet with b_f <= 0 is read)
+            reach = -INF  # the largest z_j of the block so far (z_j only falls from here)
+            for q in range(m):
+                h = min(1.0 / top[q] if top[q] > 0 else INF, hi_neg[q])
+                if has_neg and not lo_neg[q] <= h + atol + rtol * (abs(h) if h != INF else 0.0):
+                    continue  # the ray misses D_j: z_j = -inf whatever follows
+                reach = max(reach, h)
+            if radius[f] > reach:
+                break
         c0, c1, c2 = columns[0, f], columns[1, f], columns[2, f]
         c3, c4, c5 = columns[3, f], columns[4, f], columns[5, f]
         b, inv = offsets[f], inverse[f]
+        if b < 0:
+            has_neg = True
         for q in range(m):
             v = ((((pts[q, 0] * c0 + pts[q, 1] * c1) + pts[q, 2] * c2) + pts[q, 3] * c3) + pts[q, 4] * c4) \
                 + pts[q, 5] * c5
@@ -75,97 +113,17 @@ def block_values(points, which, columns, offsets, inverse, start, stop, plain, t
                 lo_neg[q] = max(lo_neg[q], b / v)
             else:
                 lo_neg[q] = INF  # p_f = 0 with b_f < 0: no zeta at all
+    one = len(z) == 1
     for q in range(m):
         h = 1.0 / top[q] if top[q] > 0 else INF
-        if not plain:
-            has_neg = False
-            for f in range(start, stop):
-                if offsets[f] < 0:
-                    has_neg = True
-                    break
-            if has_neg:
-                h = min(h, hi_neg[q])
-                slack = atol + rtol * (abs(h) if h != INF and h != -INF else 0.0)
-                if not lo_neg[q] <= h + slack:
-                    h = -INF
-        z[which[q]] = h
-        facet[which[q]] = row[q]
-
-
-@jit
-def most(points, columns, offsets, inverse, first, plain, cap, tol, atol, rtol):
-    """The loop of ``most``: the patterns in turn, until one reaches ``cap``."""
-    n = len(points)
-    out = np.empty(n)
-    scratch = np.empty(max(1, np.max(first[1:] - first[:-1])) if len(first) > 1 else 1)
-    for t in range(n):
-        best = -INF
-        for p in range(len(first) - 1):
-            if first[p + 1] > first[p]:
-                z, _ = pattern_value(points[t], columns, offsets, inverse, first[p], first[p + 1], plain[p],
-                                      scratch, tol, atol, rtol)
-            else:
-                z = INF  # a pattern with no facet resists every disturbance
-            best = max(best, z)
-            if best >= cap:
-                break
-        out[t] = best
-    return out
-
-
-@jit
-def pattern_value(point, columns, offsets, inverse, start, stop, plain, prod, tol, atol,
-                        rtol):
-    """z_j at one unit direction from the facets start..stop of pattern j, as resisted.values, and
-    the row of the facet with b_f > 0 that limits it (-1 for none), as FacetPool.limited.
-    ``plain``: every facet has b_f > 0 (no branch per facet then); ``prod``: scratch space."""
-    k = stop - start
-    p0, p1, p2, p3, p4, p5 = point[0], point[1], point[2], point[3], point[4], point[5]
-    for f in range(k):  # the products u_f . l, in the order of a dot product
-        g = start + f
-        prod[f] = ((((p0 * columns[0, g] + p1 * columns[1, g]) + p2 * columns[2, g]) + p3 * columns[3, g])
-                   + p4 * columns[4, g]) + p5 * columns[5, g]
-    if plain:
-        top = 0.0
-        for f in range(k):
-            v = prod[f]
-            top = max(top, v * inverse[start + f] if v > tol else 0.0)
-        if not top > 0:
-            return INF, -1
-        for f in range(k):
-            v = prod[f]
-            if v > tol and v * inverse[start + f] == top:
-                return 1.0 / top, start + f
-    top, best, row = -INF, 0.0, -1  # the largest gauge; and of facets with b_f > 0, with its row
-    hi_neg, lo_neg, has_neg = INF, -INF, False
-    for f in range(k):
-        v = prod[f]
-        b = offsets[start + f]
-        if b < 0:
-            has_neg = True
-            if v > tol:
-                hi_neg = min(hi_neg, b / v)
-            elif v < -tol:
-                lo_neg = max(lo_neg, b / v)
-            else:
-                lo_neg = INF  # p_f = 0 with b_f < 0: no zeta at all
-            continue
-        g = v if v > tol else 0.0
-        if b == 0:
-            if g > 0:  # beyond a facet through the zero disturbance: z_j = 0
-                top = INF
-            continue
-        g = g * inverse[start + f]
-        top = max(top, g)
-        if g > best:
-            best, row = g, start + f
-    h = 1.0 / top if top > 0 else INF
-    if has_neg:
-        h = min(h, hi_neg)
-        slack = atol + rtol * (abs(h) if h != INF and h != -INF else 0.0)
-        if not lo_neg <= h + slack:
-            h = -INF
-    return h, row
+        if has_neg:
+            h = min(h, hi_neg[q])
+            slack = atol + rtol * (abs(h) if h != INF and h != -INF else 0.0)
+            if not lo_neg[q] <= h + slack:
+                h = -INF
+        at = 0 if one else which[q]
+        z[at] = h
+        facet[at] = row[q]
 
 
 @jit

@@ -27,6 +27,7 @@ class FacetPool:
         self.normals = np.zeros((0, 6))
         self.offsets = np.zeros(0)
         self.inverse = np.zeros(0)  # 1 / b_f (inf where b_f = 0, 0 where b_f < 0)
+        self.radius = np.zeros(0)  # b_f / |u_f|, ascending within each pattern
         self.first = np.zeros(1, dtype=np.int64)  # first facet row of each pattern, and the end
         self.cliffs = np.zeros((0, 6))  # facets with b_f = 0, beyond which z_j = 0
         self.cliff_owner = np.zeros(0, dtype=np.int64)
@@ -46,26 +47,30 @@ class FacetPool:
         cliffs = rs.cliffs
         self.cliffs = np.vstack([self.cliffs, cliffs])
         self.cliff_owner = np.concatenate([self.cliff_owner, np.full(len(cliffs), p)])
-        self.normals = np.vstack([self.normals, rs.normals])
-        self.offsets = np.concatenate([self.offsets, rs.offsets])
+        norms = np.linalg.norm(rs.normals, axis=1)
+        radius = rs.offsets / np.where(norms > 0, norms, 1.0)  # the least z_j this facet can give
+        order = np.argsort(radius, kind="stable")  # b_f < 0 first, then b_f = 0, then by distance
+        self.normals = np.vstack([self.normals, rs.normals[order]])
+        self.offsets = np.concatenate([self.offsets, rs.offsets[order]])
+        self.radius = np.concatenate([self.radius, radius[order]])
         self.first = np.append(self.first, len(self.offsets))
-        self.inverse = np.concatenate([self.inverse, inverse_offsets(rs.offsets)])
+        self.inverse = np.concatenate([self.inverse, inverse_offsets(rs.offsets[order])])
         return True
 
     def nbytes(self) -> int:
         table = self._table[1][0].nbytes if self._table is not None else 0
-        return table + sum(a.nbytes for a in (self.normals, self.offsets, self.inverse, self.first, self.cliffs,
-                                              self.cliff_owner))
+        return table + sum(a.nbytes for a in (self.normals, self.offsets, self.inverse, self.radius, self.first,
+                                              self.cliffs, self.cliff_owner))
 
     def facet_table(self):
         """The facets as the compiled loops read them: normals as six columns (6, F), offsets,
-        1/b_f, the first row of each pattern, and whether each pattern has only facets with
-        b_f > 0. Kept until a pattern enters."""
+        1/b_f, b_f / |u_f|, the first row of each pattern, and whether each pattern has only
+        facets with b_f > 0. Kept until a pattern enters."""
         if self._table is None or self._table[0] != len(self.offsets):
             plain = np.array([bool(np.all(self.offsets[self.rows_of(p)] > 0)) for p in range(len(self.ids))],
                              dtype=np.bool_)
             self._table = (len(self.offsets), (np.ascontiguousarray(self.normals.T), self.offsets, self.inverse,
-                                               self.first.astype(np.int64), plain))
+                                               self.radius, self.first.astype(np.int64), plain))
         return self._table[1]
 
     def rows_of(self, p: int) -> slice:
