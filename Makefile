@@ -9,6 +9,7 @@ STAMP := $(VENV)/.installed-stamp
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,plot,dask,mesh,sim,fast]'
+	$(BIN)/python -c 'from robustness_cli.minimum import compiled; compiled.warm()'
 	touch $(STAMP)
 
 venv: $(STAMP)

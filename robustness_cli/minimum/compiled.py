@@ -18,6 +18,7 @@ numba it keeps the numpy forms.
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -36,8 +37,8 @@ def nnls(e, t, guess=None) -> np.ndarray:
     """nnls.batched(e, t, guess), one problem after another in the compiled loop."""
     n, r, m = e.shape
     start = np.zeros((n, m), dtype=np.bool_) if guess is None else np.ascontiguousarray(guess, dtype=np.bool_)
-    return _need("lawson_hanson")(np.ascontiguousarray(e, dtype=float), np.ascontiguousarray(t, dtype=float), start,
-                         tolerances.NNLS_ITERATIONS, tolerances.NNLS_RIDGE, tolerances.NNLS_TOLERANCE)
+    return _need("lawson_hanson")(np.ascontiguousarray(e, dtype=float), np.ascontiguousarray(t, dtype=float),
+                                  start, tolerances.NNLS_ITERATIONS, tolerances.NNLS_RIDGE, tolerances.NNLS_TOLERANCE)
 
 
 def limited(points, patterns, table):
@@ -82,6 +83,41 @@ def cliff_cuts(points, gauge, cells, lower, length, pool):
                                np.ascontiguousarray(cells, dtype=np.int64), np.ascontiguousarray(lower, dtype=float),
                                np.ascontiguousarray(length, dtype=float), np.ascontiguousarray(pool.cliffs),
                                first, tolerances.FACET_PRODUCT, tolerances.CUT_EDGE_RATIO, tolerances.CUT_FRACTION)
+
+
+def warm() -> bool:
+    """Compile every loop now, on small problems of the types the bracket passes, so that numba's
+    cache holds them and no run pays for the compilation (make venv calls it). False without numba."""
+    if not available():
+        return False
+    rng = np.random.default_rng(0)
+    vertices = np.eye(6)[None].repeat(4, axis=0) + 0.1 * rng.random((4, 6, 6))
+    gauges = rng.uniform(0.5, 1.0, (4, 7, 6))
+    _, _, u = least_distance(vertices, gauges, None, None)
+    least_distance(vertices, gauges, u, 1.0)
+    nnls(rng.standard_normal((4, 7, 13)), np.ones((4, 7)), u > 0)
+    cells = np.arange(24, dtype=np.int64).reshape(4, 6)
+    gauge = rng.uniform(0.5, 2.0, (24, 2))
+    joint_rows(gauge, cells)
+    normals = rng.standard_normal((10, 6))
+    offsets = np.r_[-1.0, 0.0, np.ones(8)]
+    table = (np.ascontiguousarray(normals.T), offsets, 1.0 / np.maximum(offsets, 1.0), offsets.copy(),
+             np.array([0, 5, 10], dtype=np.int64), np.array([False, True]))
+    points = vertices[:, 0]
+    limited(points, np.array([0, 1, 0, 1]), table)
+    most(points, table, 1.0)
+    pool = _Cliffs(cliffs=normals[:3], cliff_owner=np.array([0, 0, 1]), ids=[0, 1])
+    cliff_cuts(vertices, gauge, cells, np.zeros(4), np.ones((4, 15)), pool)
+    return True
+
+
+@dataclass(frozen=True)
+class _Cliffs:
+    """What cliff_cuts reads of a FacetPool."""
+
+    cliffs: np.ndarray
+    cliff_owner: np.ndarray
+    ids: list
 
 
 def _need(name):
