@@ -139,3 +139,14 @@ def test_the_bracket_is_the_same_without_numba(monkeypatch):
     assert fast.upper == pytest.approx(slow.upper, rel=1e-6)
     assert fast.lower <= slow.upper and slow.lower <= fast.upper
     assert max(fast.gap, slow.gap) <= certify.DEFAULT_GAP + 1e-9
+
+
+def test_loops_that_do_not_compile_leave_the_numpy_forms(monkeypatch):
+    def broken():
+        raise RuntimeError("no compiler here")
+
+    monkeypatch.setattr(compiled, "_KERNELS", None)
+    monkeypatch.setattr(compiled, "_exercise", broken)
+    assert not compiled.available() and not compiled.warm()
+    e, t = _problems(5, n=20)
+    np.testing.assert_array_equal(tiling.nonnegative_least_squares(e, t, compiled=True), nnls.batched(e, t))

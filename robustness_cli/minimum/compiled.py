@@ -86,10 +86,14 @@ def cliff_cuts(points, gauge, cells, lower, length, pool):
 
 
 def warm() -> bool:
-    """Compile every loop now, on small problems of the types the bracket passes, so that numba's
-    cache holds them and no run pays for the compilation (make venv calls it). False without numba."""
-    if not available():
-        return False
+    """Compile every loop now, so that numba's cache holds them and no run pays for the
+    compilation (make venv calls it). False without numba."""
+    return available()
+
+
+def _exercise() -> None:
+    """Every loop once, on small problems of the types the bracket passes: numba compiles each
+    (or loads it from its cache) here, where a failure can still fall back to the numpy forms."""
     rng = np.random.default_rng(0)
     vertices = np.eye(6)[None].repeat(4, axis=0) + 0.1 * rng.random((4, 6, 6))
     gauges = rng.uniform(0.5, 1.0, (4, 7, 6))
@@ -108,7 +112,6 @@ def warm() -> bool:
     most(points, table, 1.0)
     pool = _Cliffs(cliffs=normals[:3], cliff_owner=np.array([0, 0, 1]), ids=[0, 1])
     cliff_cuts(vertices, gauge, cells, np.zeros(4), np.ones((4, 15)), pool)
-    return True
 
 
 @dataclass(frozen=True)
@@ -138,6 +141,11 @@ def _kernels() -> dict:
             with warnings.catch_warnings():  # a cache it cannot write only costs the compilation again
                 warnings.simplefilter("ignore", numba.NumbaWarning)
                 from . import kernels
-            _KERNELS = {name: getattr(kernels, name) for name in
-                        ("lawson_hanson", "limited", "most", "least_distance", "joint_rows", "cliff_cuts")}
+
+                _KERNELS = {name: getattr(kernels, name) for name in
+                            ("lawson_hanson", "limited", "most", "least_distance", "joint_rows", "cliff_cuts")}
+                try:
+                    _exercise()
+                except Exception:  # a numba that cannot compile them here: the numpy forms, same results
+                    _KERNELS = {}
     return _KERNELS
