@@ -247,6 +247,18 @@ def error_of(text, overrides=()) -> robustness_cli.InputError:
 
 
 # --------------------------------------------------------------------------------------------
+def nnls_problems(seed, n=300, r=7, m=13):
+    """Random NNLS problems shaped like the bracket's (7 rows, 13 columns), a third of them with a
+    column repeated, as a pattern picked twice."""
+    rng = np.random.default_rng(seed)
+    e = rng.standard_normal((n, r, m))
+    e[:, -1] = np.abs(e[:, -1])
+    e[: n // 3, :, 7] = e[: n // 3, :, 8]
+    t = np.zeros((n, r))
+    t[:, -1] = 1.0
+    return e, t
+
+
 # optional extras
 
 def in_ci() -> bool:

@@ -5,23 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import PAPER
+from conftest import PAPER, nnls_problems, require_extra
 from scipy.optimize import nnls as scipy_nnls
 
 from robustness_cli import contact_model, measure, scenario
 from robustness_cli.minimum import certify, compiled, nnls, tiling
 
-pytest.importorskip("numba")
-
-
-def _problems(seed, n=400, r=7, m=13):
-    rng = np.random.default_rng(seed)
-    e = rng.standard_normal((n, r, m))
-    e[:, -1] = np.abs(e[:, -1])
-    e[: n // 3, :, 7] = e[: n // 3, :, 8]  # a column repeated, as a pattern picked twice
-    t = np.zeros((n, r))
-    t[:, -1] = 1.0
-    return e, t
+require_extra("numba", "fast")
 
 
 def _residual(e, t, u):
@@ -30,7 +20,7 @@ def _residual(e, t, u):
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_the_compiled_nnls_solves_what_the_batched_one_solves(seed):
-    e, t = _problems(seed)
+    e, t = nnls_problems(seed, n=400)
     rng = np.random.default_rng(seed + 10)
     for guess in (None, rng.random((len(e), e.shape[2])) < 0.3):
         fast, slow = compiled.nnls(e, t, guess), nnls.batched(e, t, guess)
@@ -148,5 +138,5 @@ def test_loops_that_do_not_compile_leave_the_numpy_forms(monkeypatch):
     monkeypatch.setattr(compiled, "_KERNELS", None)
     monkeypatch.setattr(compiled, "_exercise", broken)
     assert not compiled.available() and not compiled.warm()
-    e, t = _problems(5, n=20)
+    e, t = nnls_problems(5, n=20)
     np.testing.assert_array_equal(tiling.nonnegative_least_squares(e, t, compiled=True), nnls.batched(e, t))

@@ -4,24 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import nnls_problems
 from scipy.optimize import nnls
 
 from robustness_cli.minimum import tiling
 
 
-def _problems(seed, n=300, r=7, m=13):
-    rng = np.random.default_rng(seed)
-    e = rng.standard_normal((n, r, m))
-    e[:, -1] = np.abs(e[:, -1])
-    e[: n // 3, :, 7] = e[: n // 3, :, 8]  # a column repeated, as a pattern picked twice
-    t = np.zeros((n, r))
-    t[:, -1] = 1.0
-    return e, t
-
-
 @pytest.mark.parametrize("seed", [0, 1])
 def test_batched_nnls_agrees_with_scipy(seed):
-    e, t = _problems(seed)
+    e, t = nnls_problems(seed)
     u = tiling.nonnegative_least_squares(e, t)
     assert np.all(u >= 0)
     for i in range(len(e)):
@@ -30,7 +21,7 @@ def test_batched_nnls_agrees_with_scipy(seed):
 
 
 def test_a_guess_of_the_active_set_gives_the_same_solution():
-    e, t = _problems(2)
+    e, t = nnls_problems(2)
     cold = tiling.nonnegative_least_squares(e, t)
     rng = np.random.default_rng(3)
     for guess in (cold > 0, rng.random(cold.shape) < 0.3, np.ones(cold.shape, dtype=bool)):

@@ -193,8 +193,10 @@ class Bracket:
 
     @property
     def compiled(self) -> bool:
-        """Whether the run is long enough, or its pool large enough, to repay loading the compiled loops."""
-        return self.cells_seen >= COMPILED_AFTER or len(self.pool.offsets) >= COMPILED_FACETS
+        """Whether the compiled loops are installed and the run long enough, or its pool large
+        enough, to repay loading them."""
+        return (self.cells_seen >= COMPILED_AFTER or len(self.pool.offsets) >= COMPILED_FACETS) \
+            and compiled_loops.available()
 
     # -- the upper side --------------------------------------------------------------------
     def exact(self, l):
@@ -394,7 +396,7 @@ class Bracket:
         lower = np.zeros(len(cells))
         x = np.full((len(cells), 6), np.nan)
         active = np.zeros((len(cells), 6 + 7))
-        if self.compiled and compiled_loops.available():
+        if self.compiled:
             g, some, unbounded = compiled_loops.joint_rows(self.mesh.gauge, cells)
         else:
             g, some, unbounded = joint_rows(self.mesh.gauge, cells)
@@ -417,7 +419,7 @@ class Bracket:
         ia, ib = np.triu_indices(6, 1)
         length = ((pts[:, ia] - pts[:, ib]) ** 2).sum(axis=2)
         edge = np.argmax(length, axis=1)
-        if self.compiled and compiled_loops.available():
+        if self.compiled:
             cut_edge, cut_frac = compiled_loops.cliff_cuts(pts, mesh.gauge, chosen, lower, length, self.pool)
         else:
             zc = mesh.gauge[chosen]

@@ -215,10 +215,7 @@ class VertexMesh:
         z = np.empty((self.n, len(new)))
         f = np.empty((self.n, len(new)), dtype=np.int32)
         for c, p in enumerate(new):
-            if self.compiled:
-                z[:, c], f[:, c] = self.pool.limited_pairs(self.verts, np.full(self.n, p), compiled=True)
-            else:
-                z[:, c], f[:, c] = self.pool.limited(p, self.verts)
+            z[:, c], f[:, c] = self.pool.limited_pairs(self.verts, np.full(self.n, p), self.compiled)
         self.computed += z.size
         cap = len(self._verts)
         self._gauge = _widen(self._gauge, z, cap)
