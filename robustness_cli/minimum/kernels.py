@@ -42,16 +42,16 @@ def most(points, columns, offsets, inverse, radius, first, plain, cap, tol, atol
     """The loop of ``most``: the patterns in turn, until one reaches ``cap``."""
     n = len(points)
     out = np.empty(n)
-    z = np.empty(1)
-    facet = np.empty(1, dtype=np.int32)
+    z = np.empty(n)
+    facet = np.empty(n, dtype=np.int32)
     for t in range(n):
-        which = np.array([t])
+        which = np.arange(t, t + 1)
         best = -INF
         for p in range(len(first) - 1):
             if first[p + 1] > first[p]:
                 block_values(points, which, columns, offsets, inverse, radius, first[p], first[p + 1], plain[p],
                              tol, atol, rtol, z, facet)
-                value = z[0]
+                value = z[t]
             else:
                 value = INF  # a pattern with no facet resists every disturbance
             best = max(best, value)
@@ -65,7 +65,7 @@ def most(points, columns, offsets, inverse, radius, first, plain, cap, tol, atol
 def block_values(points, which, columns, offsets, inverse, radius, start, stop, plain, tol, atol, rtol, z, facet):
     """z_j and the limiting facet (as resisted.values and FacetPool.limited) of one pattern
     (facets start..stop, ascending in b_f / |u_f|) at the directions points[which], written to
-    z[which] and facet[which] (``z`` of length 1: a block of one direction). ``plain``: every facet
+    z[which] and facet[which]. ``plain``: every facet
     has b_f > 0. Once b_f / |u_f| exceeds z_j at every direction of the block, no later facet can
     lower z_j (u_f . l <= |u_f|): they are not read. (Where z_j < 0 the facet given may then
     differ from FacetPool.limited's; it is used only where z_j > 0.)"""
@@ -113,7 +113,6 @@ def block_values(points, which, columns, offsets, inverse, radius, start, stop, 
                 lo_neg[q] = max(lo_neg[q], b / v)
             else:
                 lo_neg[q] = INF  # p_f = 0 with b_f < 0: no zeta at all
-    one = len(z) == 1
     for q in range(m):
         h = 1.0 / top[q] if top[q] > 0 else INF
         if has_neg:
@@ -121,9 +120,8 @@ def block_values(points, which, columns, offsets, inverse, radius, start, stop, 
             slack = atol + rtol * (abs(h) if h != INF and h != -INF else 0.0)
             if not lo_neg[q] <= h + slack:
                 h = -INF
-        at = 0 if one else which[q]
-        z[at] = h
-        facet[at] = row[q]
+        z[which[q]] = h
+        facet[which[q]] = row[q]
 
 
 @jit
@@ -131,31 +129,29 @@ def lawson_hanson(e, t, start, iterations, ridge, tolerance):
     """The steps of nnls.batched for each problem in turn."""
     n, nrow, m = e.shape
     out = np.zeros((n, m))
-    gram = np.empty((1, m, m))
-    c = np.empty((1, m))
-    tol = np.empty(1)
+    gram = np.empty((m, m))  # of problem s
+    c = np.empty(m)
     a = np.empty((m, m))
     b = np.empty(m)
     z = np.empty(m)
     cols = np.empty(m, dtype=np.int64)
     for s in range(n):
-        i = 0  # gram, c and tol hold problem s alone
         diag, norm = 0.0, 0.0
         for k in range(m):
             for q in range(k, m):
                 v = 0.0
                 for row in range(nrow):
                     v += e[s, row, k] * e[s, row, q]
-                gram[0, k, q] = v
-                gram[0, q, k] = v
-            diag = max(diag, gram[0, k, k])
+                gram[k, q] = v
+                gram[q, k] = v
+            diag = max(diag, gram[k, k])
             v = 0.0
             for row in range(nrow):
                 v += e[s, row, k] * t[s, row]
-            c[0, k] = v
+            c[k] = v
         for row in range(nrow):
             norm += t[s, row] ** 2
-        tol[0] = tolerance * np.sqrt(diag) * np.sqrt(norm)
+        tol = tolerance * np.sqrt(diag) * np.sqrt(norm)
         u = out[s]
         passive = start[s].copy()
         steps = -1 if passive.any() else 0  # a guess is settled first, outside the count
@@ -164,12 +160,12 @@ def lawson_hanson(e, t, start, iterations, ridge, tolerance):
                 best, j = -INF, -1
                 for k in range(m):
                     if not passive[k]:
-                        w = c[i, k]
+                        w = c[k]
                         for q in range(m):
-                            w -= gram[i, k, q] * u[q]
+                            w -= gram[k, q] * u[q]
                         if w > best:
                             best, j = w, k
-                if j < 0 or not best > tol[i]:
+                if j < 0 or not best > tol:
                     break
                 passive[j] = True
             steps += 1
@@ -181,12 +177,12 @@ def lawson_hanson(e, t, start, iterations, ridge, tolerance):
                     if passive[k]:
                         cols[p] = k
                         p += 1
-                        top = max(top, gram[i, k, k])
+                        top = max(top, gram[k, k])
                 for x in range(p):
                     for y in range(p):
-                        a[x, y] = gram[i, cols[x], cols[y]]
+                        a[x, y] = gram[cols[x], cols[y]]
                     a[x, x] += ridge * top
-                    b[x] = c[i, cols[x]]
+                    b[x] = c[cols[x]]
                 for col in range(p):  # Gaussian elimination with partial pivoting
                     piv = col
                     for r in range(col + 1, p):

@@ -21,7 +21,8 @@ def batched(e, t, guess=None) -> np.ndarray:
     n, r, m = e.shape
     gram = np.einsum("nri,nrj->nij", e, e)
     c = np.einsum("nri,nr->ni", e, t)
-    tol = _tolerance(gram, t)
+    tol = tolerances.NNLS_TOLERANCE * np.sqrt(np.einsum("nii->ni", gram).max(axis=1, initial=0.0)) \
+        * np.linalg.norm(t, axis=1)  # the gradient below which a column does not enter
     u = np.zeros((n, m))
     passive = np.zeros((n, m), dtype=bool)
     if guess is not None and guess.any():
@@ -40,12 +41,6 @@ def batched(e, t, guess=None) -> np.ndarray:
         passive[idx, j[idx]] = True
         _settle(gram, c, u, passive, idx, m)
     return np.maximum(u, 0.0)
-
-
-def _tolerance(gram, t) -> np.ndarray:
-    """The gradient below which a column does not enter, per problem."""
-    return tolerances.NNLS_TOLERANCE * np.sqrt(np.einsum("nii->ni", gram).max(axis=1, initial=0.0)) \
-        * np.linalg.norm(t, axis=1)
 
 
 def _settle(gram, c, u, passive, idx, m) -> None:
