@@ -307,9 +307,14 @@ class ColumnLayout:
                 else:
                     ok = (np.array(model.signs(c))[None, :] * along <= tolerances.SECTOR_EDGE).all(axis=1)
                 self.allowed[(int(i), c)] = ok
-        # (1 + 2p, columns of contact i): the columns each code 0 .. 2p allows
-        self.code_columns = {int(i): np.array([self.allowed[(int(i), c)] for c in codes[1:]])
-                             for i in np.flatnonzero(~model.sliding)}
+        # (1 + 2p, columns): the columns each code 0 .. 2p allows, at the columns of the contacts
+        # not in actual sliding (``eligible``, whose columns begin at ``eligible_start``)
+        self.eligible = np.flatnonzero(~model.sliding)
+        self.eligible_columns = np.concatenate([self.cols_of[i] for i in self.eligible]) if len(self.eligible) \
+            else np.zeros(0, dtype=int)
+        self.eligible_start = np.cumsum([0] + [len(self.cols_of[i]) for i in self.eligible[:-1]]).astype(int)
+        self.code_columns = np.array([np.concatenate([self.allowed[(int(i), c)] for i in self.eligible] or [[]])
+                                      for c in codes[1:]], dtype=bool).reshape(len(codes) - 1, -1)
         # contact forces and friction components as linear maps of the columns
         self.force_map = np.zeros((3 * m, nk))
         for r in range(3):
@@ -394,18 +399,19 @@ class ColumnForceLP(ForceModel):
         changed = []
         for i, current in self._codes.items():
             code = pattern[i]
-            if code == current:
-                continue
-            self._codes[i] = code
-            cols = self.layout.cols_of[i]
-            now = self.layout.allows(i, code)
-            flip = now != self._open[cols]
-            if flip.any():
-                self._open[cols] = now
-                changed.append(cols[flip])
-        if changed:  # only the columns whose bounds change
-            cols = np.concatenate(changed)
-            self.lp.set_cols_bounds(cols, np.zeros(len(cols)), np.where(self._open[cols], INF, 0.0))
+            if code != current:
+                self._codes[i] = code
+                changed.append(i)
+        if not changed:
+            return
+        layout = self.layout
+        cols = np.concatenate([layout.cols_of[i] for i in changed])
+        now = np.concatenate([layout.allows(i, self._codes[i]) for i in changed])
+        flip = now != self._open[cols]
+        if flip.any():  # only the columns whose bounds change
+            cols = cols[flip]
+            self._open[cols] = now[flip]
+            self.lp.set_cols_bounds(cols, np.zeros(len(cols)), np.where(now[flip], INF, 0.0))
 
     def certificate(self, sol) -> Certificate | None:
         """The row duals as a bound (see certificates.py): it holds for every code that allows no
@@ -417,10 +423,11 @@ class ColumnForceLP(ForceModel):
         tol = tolerances.DUAL_REDUCED_COST * max(1.0, float(np.max(np.abs(y))))
         positive = red[: self.zeta] > tol * self.column_scale
         admits = self._admits_all()
-        for i, by_code in self.layout.code_columns.items():
-            bad = positive[self.layout.cols_of[i]]
-            if bad.any():
-                admits[i] = ~(by_code & bad).any(axis=1)  # codes allowing a bad column do not
+        layout = self.layout
+        bad = positive[layout.eligible_columns]
+        if bad.any():  # codes allowing a bad column do not admit
+            allowing = np.logical_or.reduceat(layout.code_columns & bad, layout.eligible_start, axis=1)
+            admits[layout.eligible] = ~allowing.T
         return Certificate(value, y[:6].copy(), admits)
 
     def contact_forces(self, x) -> np.ndarray:
