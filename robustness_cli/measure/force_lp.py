@@ -310,11 +310,12 @@ class ColumnLayout:
         # (1 + 2p, columns): the columns each code 0 .. 2p allows, at the columns of the contacts
         # not in actual sliding (``eligible``, whose columns begin at ``eligible_start``)
         self.eligible = np.flatnonzero(~model.sliding)
-        self.eligible_columns = np.concatenate([self.cols_of[i] for i in self.eligible]) if len(self.eligible) \
-            else np.zeros(0, dtype=int)
-        self.eligible_start = np.cumsum([0] + [len(self.cols_of[i]) for i in self.eligible[:-1]]).astype(int)
-        self.code_columns = np.array([np.concatenate([self.allowed[(int(i), c)] for i in self.eligible] or [[]])
-                                      for c in codes[1:]], dtype=bool).reshape(len(codes) - 1, -1)
+        self.eligible_columns = np.flatnonzero(~model.sliding[self.owner])
+        self.eligible_start = np.flatnonzero(np.diff(self.owner[self.eligible_columns], prepend=-1))
+        self.code_columns = np.zeros((len(codes) - 1, len(self.eligible_columns)), dtype=bool)
+        for i, start in zip(self.eligible, self.eligible_start, strict=True):
+            for row, c in enumerate(codes[1:]):
+                self.code_columns[row, start: start + len(self.cols_of[i])] = self.allowed[(int(i), c)]
         # contact forces and friction components as linear maps of the columns
         self.force_map = np.zeros((3 * m, nk))
         for r in range(3):
