@@ -82,10 +82,13 @@ def test_both_layouts_give_the_same_values():
 
 
 @pytest.mark.parametrize("layout", [measure.ForceLP, measure.ColumnForceLP])
-def test_a_certificate_bounds_every_pattern_it_covers(layout):
+@pytest.mark.parametrize("name, overrides", [("corner", [("friction", 0.8)]), ("push-two-fingers", [])])
+def test_a_certificate_bounds_every_pattern_it_covers(layout, name, overrides):
     """A dual certificate, one type in both layouts, bounds LP (34) for every pattern it covers:
-    by its value along its own direction, by value / (y_eq . d) along another direction d."""
-    m = model_of(load_paper("corner", [("friction", 0.8)]))
+    by its value along its own direction, by value / (y_eq . d) along another direction d (on
+    the corner, and on a push whose floor contacts slide: codes only where a contact does not)."""
+    m = model_of(load_paper(name, overrides))
+    assert (name == "corner") == (not m.sliding.any())
     patterns = kinematics.maximal_patterns(m).maximal
     codes = np.array(patterns)
     lp = layout(m)
