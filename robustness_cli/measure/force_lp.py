@@ -292,14 +292,20 @@ class ColumnLayout:
             a[6 + r, self.cols_of[i]] = self.vectors[self.cols_of[i]] @ model.normal[i]
         self.matrix = a  # the zeta column is set by a direction
         self.rhs = np.concatenate([-model.q_known, model.commanded_force[force]])
-        # which columns each code allows, per contact not in actual sliding
+        # which columns each code allows, per contact not in actual sliding (``eligible``); and as
+        # one table (1 + 2p, columns) for codes 0 .. 2p at those contacts' columns (``eligible_columns``,
+        # each contact's beginning at ``eligible_start``)
         self.allowed = {}
         codes = [FREE, 0] + list(range(1, len(model.sectors) + 1))
-        for i in np.flatnonzero(~model.sliding):
+        self.eligible = model.eligible
+        self.eligible_columns = np.flatnonzero(~model.sliding[self.owner])
+        self.eligible_start = np.flatnonzero(np.diff(self.owner[self.eligible_columns], prepend=-1))
+        self.code_columns = np.zeros((len(codes) - 1, len(self.eligible_columns)), dtype=bool)
+        for i, start in zip(self.eligible, self.eligible_start, strict=True):
             cols = self.cols_of[i]
             friction = self.vectors[cols] - np.outer(self.vectors[cols] @ model.normal[i], model.normal[i])
             along = friction @ model.lines[i].T  # (columns, p)
-            for c in codes:
+            for row, c in enumerate(codes, start=-1):
                 if c == FREE:
                     ok = np.ones(len(cols), dtype=bool)
                 elif c == 0:
@@ -307,15 +313,8 @@ class ColumnLayout:
                 else:
                     ok = (np.array(model.signs(c))[None, :] * along <= tolerances.SECTOR_EDGE).all(axis=1)
                 self.allowed[(int(i), c)] = ok
-        # (1 + 2p, columns): the columns each code 0 .. 2p allows, at the columns of the contacts
-        # not in actual sliding (``eligible``, whose columns begin at ``eligible_start``)
-        self.eligible = np.flatnonzero(~model.sliding)
-        self.eligible_columns = np.flatnonzero(~model.sliding[self.owner])
-        self.eligible_start = np.flatnonzero(np.diff(self.owner[self.eligible_columns], prepend=-1))
-        self.code_columns = np.zeros((len(codes) - 1, len(self.eligible_columns)), dtype=bool)
-        for i, start in zip(self.eligible, self.eligible_start, strict=True):
-            for row, c in enumerate(codes[1:]):
-                self.code_columns[row, start: start + len(self.cols_of[i])] = self.allowed[(int(i), c)]
+                if row >= 0:
+                    self.code_columns[row, start: start + len(cols)] = ok
         # contact forces and friction components as linear maps of the columns
         self.force_map = np.zeros((3 * m, nk))
         for r in range(3):
