@@ -419,7 +419,10 @@ def main():
         show(["## The minimum over every direction: `--certify`", "",
               "The 76-direction value of eq. (33), the `--refine` value (its default budget of 300 evaluations) and "
               f"the bracket of `--certify` at the default gap of 1%, each run limited to {limit:g} s; the gap reached "
-              "after 5, 20 and 60 s is read from the run's trace (benchmarks/certify_bench.py).", "",
+              "after 5, 20 and 60 s is read from the run's trace (benchmarks/certify_bench.py). Where it closed, "
+              "the model check that `robustness run --certify` runs after it (the non-penetration model evaluated "
+              "and bracketed, its bracket started from the paper's tiling), beside that bracket started from the "
+              "first tiling: a run's time is the bracket's seconds plus the model check's.", "",
               *table(certify_bench.HEADER, certify_bench.rows(limit))])
 
     # 6. robustness optimize against grid sweeps, and what stopping early gains

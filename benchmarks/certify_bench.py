@@ -9,6 +9,11 @@ the ratio of its seconds to the 76-direction value's, the gap it had reached aft
 case's process's peak resident set (its getrusage(RUSAGE_SELF).ru_maxrss at the end, imports and
 the 76-direction evaluations included). Each run
 may take at most ``max_seconds`` (60 by default: the time a user is promised).
+
+Where the bracket closed, the model check that `robustness run --certify` runs after it
+(model_check.check: the non-penetration model evaluated and bracketed, its bracket started from
+the paper's tiling), with its seconds and the non-penetration bracket's cells, beside the same
+bracket started from the first tiling (the two in one process).
 """
 
 from __future__ import annotations
@@ -38,7 +43,8 @@ CASES = [
 
 HEADER = ["scenario", "76 directions", "76-direction s", "--refine", "lower", "upper", "gap", "status", "cells",
           "LP solves", "seconds", "ratio to 76 directions", "gap at 5 s", "gap at 20 s", "gap at 60 s",
-          "patterns in the bound", "tables MB", "peak RSS MB"]
+          "patterns in the bound", "tables MB", "peak RSS MB", "model check s", "its cells",
+          "from the first tiling s", "its cells"]
 
 
 def _pct(g):
@@ -51,7 +57,9 @@ def _num(v):
 
 def one(index: int, max_seconds: float) -> dict:
     """The measurements of case ``index`` in this process."""
-    from robustness_cli import contact_model, kinematics, measure, scenario
+    import dataclasses
+
+    from robustness_cli import contact_model, kinematics, measure, model_check, scenario
     from robustness_cli.minimum import certify, refine
 
     _, path, overrides = CASES[index]
@@ -63,8 +71,17 @@ def one(index: int, max_seconds: float) -> dict:
         result = measure.evaluate(contact_model.build(sc), "paper", "fast")
         best = min(best, time.perf_counter() - t0)
     refined = refine.refine(result)
-    c = certify.certify(result, max_seconds=max_seconds)
-    return {"minimax": result.minimax, "t76": best, "refined": refined.value, "lower": c.lower, "upper": c.upper,
+    c = certify.certify(result, max_seconds=max_seconds, keep_tiling=True)
+    check = fresh = None
+    if c.status == "closed":
+        check = model_check.check(result, (certify.DEFAULT_GAP, certify.DEFAULT_BUDGET), c)
+        if check.certified is not None:
+            fresh = certify.certify(measure.evaluate(dataclasses.replace(result.model, non_penetration=True)),
+                                    max_seconds=max_seconds)
+    seeded = check.certified if check is not None else None
+    return {"check": None if seeded is None else [check.seconds, seeded.cells],
+            "fresh": None if fresh is None else [fresh.seconds, fresh.cells],
+            "minimax": result.minimax, "t76": best, "refined": refined.value, "lower": c.lower, "upper": c.upper,
             "gap": c.gap, "status": c.status, "cells": c.cells, "lp_solves": c.lp_solves, "seconds": c.seconds,
             "gaps": [c.gap_at(s) for s in (5, 20, 60)], "patterns": c.patterns,
             "tables": getattr(c, "peak_memory", float("nan")),  # an older version has no such field
@@ -82,7 +99,9 @@ def rows(max_seconds: float = 60.0, progress=print, cases=None):
         out.append([label, _num(d["minimax"]), f"{d['t76']:.3f}", _num(d["refined"]), _num(d["lower"]),
                     _num(d["upper"]), _pct(d["gap"]), d["status"], d["cells"], d["lp_solves"], f"{d['seconds']:.2f}",
                     f"{d['seconds'] / d['t76']:.0f}", *(_pct(g) for g in d["gaps"]), d["patterns"],
-                    f"{d['tables']:.1f}", f"{d['rss']:.0f}"])
+                    f"{d['tables']:.1f}", f"{d['rss']:.0f}",
+                    *(["-", "-"] if d["check"] is None else [f"{d['check'][0]:.2f}", d["check"][1]]),
+                    *(["-", "-"] if d["fresh"] is None else [f"{d['fresh'][0]:.2f}", d["fresh"][1]])])
         progress(out[-1])
     return out
 

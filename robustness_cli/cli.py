@@ -217,7 +217,8 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
                    "was searched without listing them (its value is computed as usual)", err=True)
         refine_on, bracket_options = False, None
     refined = refine.refine(result, refine_budget) if refine_on else None
-    bracket = certify.certify(result, *bracket_options, memory=memory) if bracket_options else None
+    bracket = certify.certify(result, *bracket_options, memory=memory, keep_tiling=not no_model_check) \
+        if bracket_options else None
     check = None if no_model_check else model_check.check(result, bracket_options, bracket, memory)
     to_stdout = files.is_stdout(json_path) or files.is_stdout(csv_path)
     if json_path is not None:
@@ -285,8 +286,7 @@ def sweep(scenario, sets, methods, search, out, jsonl, resume, jobs, shard, cert
         axes = [grid.parse_axis(s) for s in sets]
         plan = grid.make_plan(sc, axes, grid.parse_methods(methods), search,
                               grid.parse_shard(shard) if shard else (1, 1),
-                              certify=certify_options(certify_on, gap, certify_budget),
-                              model_check=model_check_on)
+                              certify=certify_options(certify_on, gap, certify_budget), model_check=model_check_on)
         client, jobs = workers(scheduler, jobs)
     except InputError as exc:
         exc.file = exc.file or scenario

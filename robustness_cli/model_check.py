@@ -110,7 +110,9 @@ def check(result, certify=None, paper_bracket=None, memory=None) -> ModelCheck:
 
     ``certify`` = (gap, budget) also brackets the non-penetration model's minimum over every
     direction (its tables within ``memory`` MB, the default when None); ``paper_bracket`` is the
-    paper's bracket (certify.Certified) to compare it with."""
+    paper's bracket (certify.Certified) to compare it with. When it kept its tiling
+    (``keep_tiling``), the non-penetration bracket starts from that tiling: its patterns are
+    among the paper's, so the cells and the values at their vertices serve it too."""
     t0 = time.perf_counter()
     values = np.asarray(result.direction_values, dtype=float)
     base = {"paper_status": result.status, "paper_value": float(result.minimax),
@@ -127,7 +129,8 @@ def check(result, certify=None, paper_bracket=None, memory=None) -> ModelCheck:
         from .minimum.certify import DEFAULT_MEMORY
         from .minimum.certify import certify as bracket_of
 
-        bracket = bracket_of(found.result, *certify, memory=DEFAULT_MEMORY if memory is None else memory)
+        seed = getattr(paper_bracket, "tiling", None)  # where the paper's bracket ended, when it was kept
+        bracket = bracket_of(found.result, *certify, memory=DEFAULT_MEMORY if memory is None else memory, seed=seed)
         disjoint = None
         if paper_bracket is not None and paper_bracket.lower is not None:
             disjoint = bool(bracket.upper < paper_bracket.lower - value_slack(paper_bracket.lower, result.value_unit))

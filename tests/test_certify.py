@@ -279,3 +279,41 @@ def test_a_weakest_cell_shrunk_to_a_point_stops_the_bracket(monkeypatch):
     c = certify.certify(res)
     assert c.status == "budget" and "cannot rise near l = (" in c.note, c.note
     assert 0 < c.lower <= c.upper <= res.minimax and c.cells < 100_000
+
+
+def test_a_restricted_pool_and_mesh_keep_the_values_of_their_patterns():
+    """FacetPool.restricted and VertexMesh.restricted: the kept patterns' values at every vertex,
+    and the facets that limit them, are the ones of the whole pool and mesh."""
+    from robustness_cli.minimum.pool import FacetPool, VertexMesh
+    from robustness_cli.minimum.tiling import first_tiling
+
+    res = paper_result("tumbling", None, None, (("object.pose.angle_deg", 20),))
+    model = res.model.dimensionless()
+    pool = FacetPool(model)
+    for key, pattern in enumerate(PatternSearch(model).patterns[:6]):
+        pool.add(key, pattern)
+    dirs, cells = first_tiling()
+    mesh = VertexMesh(pool, dirs)
+    ends = cells[:40, :2]
+    mids = mesh.add(geometry_unit(dirs[ends[:, 0]] + dirs[ends[:, 1]]), cells[:40], ends)
+    assert mesh.n == len(dirs) + len(np.unique(mids))
+    keep = [4, 1, 2]
+    small, where = pool.restricted(model, keep, ["a", "b", "c"])
+    assert small.ids == ["a", "b", "c"]
+    np.testing.assert_array_equal(small.values(mesh.verts), pool.values(mesh.verts)[:, keep])
+    for c, p in enumerate(keep):
+        rows = pool.rows_of(p)
+        np.testing.assert_array_equal(where[rows], np.arange(small.first[c], small.first[c + 1]))
+        assert np.array_equal(small.cliffs[small.cliff_owner == c], pool.cliffs[pool.cliff_owner == p])
+    assert np.all(where[np.setdiff1d(np.arange(len(pool.offsets)), np.concatenate(
+        [np.arange(pool.first[p], pool.first[p + 1]) for p in keep]))] == -1)
+    whole_gauge, whole_facet = mesh.gauge[:, keep].copy(), mesh._facet[:mesh.n][:, keep].copy()
+    part = mesh.restricted(small, keep, where)
+    np.testing.assert_array_equal(part.gauge, whole_gauge)
+    limited = whole_facet >= 0
+    assert np.array_equal(part._facet[:part.n] >= 0, limited)
+    np.testing.assert_array_equal(small.normals[part._facet[:part.n][limited]], pool.normals[whole_facet[limited]])
+
+
+def geometry_unit(v):
+    return v / np.linalg.norm(v, axis=1)[:, None]

@@ -296,3 +296,29 @@ def test_the_plot_leaves_gaps_where_the_models_agree(tmp_path):
     assert drawn == [0.9, 1.0, 1.1, 1.5, 1.6, 1.7]
     info = plotting.plot(out, tmp_path / "s.png")
     assert info["series"] == 2 and info["bands"] == 2 and info["other"] == 0
+
+
+def test_the_non_penetration_bracket_starts_from_the_papers_tiling():
+    """With the paper's tiling kept, the non-penetration bracket starts from it (its patterns are
+    among the paper's): a valid bracket of the same minimum as one from the first tiling, whose
+    upper bound is at most the paper's; the tiling seeds one bracket only."""
+    from robustness_cli import measure
+    from robustness_cli.measure import PatternSearch
+    from robustness_cli.minimum import certify
+
+    res = paper_result("corner", None, None, (("friction", 1.5),))
+    paper = certify.certify(res, keep_tiling=True)
+    leaves = len(paper.tiling)
+    assert leaves > 384 and paper.status == "closed"
+    np_res = measure.evaluate(dataclasses.replace(res.model, non_penetration=True))
+    seeded = certify.certify(np_res, seed=paper.tiling)
+    assert len(paper.tiling) == 0 and paper.tiling.take() is None
+    fresh = certify.certify(np_res, seed=paper.tiling)  # taken: from the first tiling
+    assert seeded.status == fresh.status == "closed" and seeded.gap <= 0.01 + 1e-12
+    assert seeded.cells >= leaves > fresh.cells / 4  # every cell of the paper's tiling was bounded again
+    assert at_most(seeded.lower, fresh.upper) and at_most(fresh.lower, seeded.upper)
+    assert at_most(seeded.upper, paper.upper) and seeded.upper < paper.lower  # the two models differ here
+    search = PatternSearch(np_res.model)
+    rng = np.random.default_rng(7)
+    for v in rng.standard_normal((30, 6)):
+        assert search.along(v / np.linalg.norm(v)).value >= seeded.lower * (1 - 1e-9) - 1e-12

@@ -274,7 +274,7 @@ def compute(plan: Plan, task: Task) -> dict:
         if plan.certify is not None:
             from ..minimum.certify import certify
 
-            bracket = certify(res, *plan.certify)
+            bracket = certify(res, *plan.certify, keep_tiling=plan.model_check)
             rec.update({"lower": bracket.lower, "upper": bracket.upper, "certified": bracket.status})
         if plan.model_check:
             rec.update(model_check_cells(res, plan.certify, bracket))

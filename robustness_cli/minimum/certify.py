@@ -50,7 +50,7 @@ from ..errors import InputError
 from ..shapes import geometry
 from . import compiled as compiled_loops
 from .exact import ExactValue
-from .pool import FacetPool, Frontier, VertexMesh
+from .pool import FacetPool, Frontier, Tiling, VertexMesh
 from .tiling import first_tiling, least_distance, longest_edges, min_norm_point, probe_point
 
 INF = float("inf")
@@ -91,6 +91,7 @@ class Certified:
     memory: float = DEFAULT_MEMORY  # MB the bracket's tables may take (the budget of --certify-memory)
     peak_memory: float = 0.0  # MB its tables took at most
     trace: tuple = field(default=(), repr=False)  # (seconds, cells, lower, upper) as it went
+    tiling: object = field(default=None, repr=False)  # pool.Tiling where it ended, with keep_tiling
 
     def gap_at(self, seconds: float) -> float | None:
         """The gap reached within ``seconds`` of the start (None before the first bound)."""
@@ -113,15 +114,21 @@ def check_options(gap=DEFAULT_GAP, budget=DEFAULT_BUDGET, memory=DEFAULT_MEMORY)
 
 
 def certify(result, gap: float = DEFAULT_GAP, budget: int = DEFAULT_BUDGET,
-            max_seconds: float | None = None, memory: float = DEFAULT_MEMORY) -> Certified:
+            max_seconds: float | None = None, memory: float = DEFAULT_MEMORY, seed=None,
+            keep_tiling: bool = False) -> Certified:
     """Bracket the minimum over every direction of the measure ``result`` was computed with.
 
     ``budget`` bounds the cells examined (deterministic); ``max_seconds`` optionally bounds the
     wall time; ``memory`` (MB) bounds the bracket's own tables: reaching it stops the run with
     status ``budget`` and a valid bracket. The paper's value (``result.minimax``) is unchanged:
-    the bracket is beside it."""
+    the bracket is beside it.
+
+    ``keep_tiling`` keeps where the bracket ended (``Certified.tiling``, pool.Tiling); ``seed``, such
+    a tiling of a model whose patterns include every pattern of this one, is where this bracket
+    starts (any tiling of the sphere is a start: its cells' values of the shared patterns are
+    kept)."""
     check_options(gap, budget, memory)
-    return Bracket(result, gap, budget, max_seconds, memory).run()
+    return Bracket(result, gap, budget, max_seconds, memory, seed, keep_tiling).run()
 
 
 @dataclass(frozen=True)
@@ -164,8 +171,9 @@ def upper_bound(result, evaluations: int, starts: int = 3) -> Attained:
 class Bracket:
     """One run of the branch and bound for one result."""
 
-    def __init__(self, result, gap, budget, max_seconds, memory):
+    def __init__(self, result, gap, budget, max_seconds, memory, seed=None, keep_tiling=False):
         self.t0 = time.perf_counter()
+        self.seed, self.keep_tiling = seed, keep_tiling
         self.result, self.si = result, result.model
         self.model = result.model.dimensionless()  # every LP and facet in the scene's own units
         self.unit = self.model.units.value / self.si.units.value  # their values times unit: the result's units
@@ -285,21 +293,25 @@ class Bracket:
         if res.critical_direction is not None and res.minimax <= tolerances.value_slack(0.0, res.value_unit):
             self.upper = 0.0
             return self._finish(0.0, "closed", "the value is 0 and an equilibrium exists: no direction is lower")
-        dirs, cells = first_tiling()
-        if res.critical_direction is not None:
-            self.exact(res.critical_vector)  # capped at its own value: its pattern for the pool
-        for l in dirs:
-            self.exact(l)
+        cells = self._seeded() if self.seed is not None else None
+        if cells is None:
+            dirs, cells = first_tiling()
+            if res.critical_direction is not None:
+                self.exact(res.critical_vector)  # capped at its own value: its pattern for the pool
+            for l in dirs:
+                self.exact(l)
         if not self.pool.ids:
             reasons = sorted(set(self.pool.rejected.values()))
             return self._finish(None, "not-certifiable",
                                 "no pattern met can enter the lower bound: " + "; ".join(reasons))
         self.polish(self.upper_l)
         self.weakest_facets()
-        mesh = self.mesh = VertexMesh(self.pool, dirs)
-        lower, x, active = self._bounds(cells)
-        front = self.front = Frontier(cells, lower, x, longest_edges(mesh.verts, cells), active)
+        mesh = self.mesh = self.mesh if self.mesh is not None else VertexMesh(self.pool, dirs)
         self.cells_seen = len(cells)
+        mesh.compiled = self.compiled
+        mesh.grow()
+        lower, x, active = self._bounds(cells)
+        front = self.front = Frontier(cells, lower, x, longest_edges(mesh.verts, cells), active, self.keep_tiling)
         done = INF  # the least bound of the cells already proven above the target
         interval, quiet, rounds = 1, 0, 0
         note = ""
@@ -370,6 +382,27 @@ class Bracket:
                                 f"where the lower bound is weakest the limiting pattern cannot enter it: "
                                 f"{self.pool.rejected[key]}; {note}")
         return self._finish(bound, "budget", note)
+
+    def _seeded(self):
+        """The seed's cells, its pool and mesh kept for the patterns of this model (the others
+        leave), and the exact values where this result's and the seed's upper bounds lie; None
+        when the seed was taken already or none of its patterns is one of this model's."""
+        taken = self.seed.take()
+        if taken is None:
+            return None
+        patterns, pool, mesh, cells, upper_l = taken
+        index = {p: k for k, p in enumerate(self.z.patterns or ())}
+        keep = [c for c, key in enumerate(pool.ids) if key != "relaxed" and patterns[key] in index]
+        if not keep:
+            return None
+        self.cells_seen = len(cells)  # (the compiled loops from the start)
+        self.pool, where = pool.restricted(self.model, keep, [index[patterns[pool.ids[c]]] for c in keep])
+        self.mesh = mesh.restricted(self.pool, keep, where)
+        if self.result.critical_direction is not None:
+            self.exact(self.result.critical_vector)
+        if upper_l is not None:
+            self.exact(upper_l)
+        return cells
 
     def _lowest_vertex(self, start: int) -> None:
         """Evaluate z exactly at the new vertex (from ``start`` on) where the pool's patterns are
@@ -515,12 +548,15 @@ class Bracket:
             dist = upper * np.linalg.solve(self.si.scaling_factor, self.upper_l)
         z = getattr(self, "z", None)
         trace = tuple((t, cells, lo * unit, up * unit) for t, cells, lo, up in self.trace)
+        tiling = None
         if hasattr(self, "pool"):
             self._footprint()
+            if self.keep_tiling and self.front is not None:
+                tiling = Tiling(list(z.patterns or ()), self.pool, self.mesh, self.front.leaves(), self.upper_l)
         return Certified(lower, upper, gap, self.upper_l, dist, self.words() if z else None,
                          self.cells_seen, z.lp_solves if z else 0, time.perf_counter() - self.t0, status, note,
                          self.gap, self.budget, len(self.pool.ids) if hasattr(self, "pool") else 0,
-                         self.memory, self.peak / (1 << 20), trace)
+                         self.memory, self.peak / (1 << 20), trace, tiling)
 
 
 def joint_rows(gauge, cells):

@@ -57,6 +57,25 @@ class FacetPool:
         self.inverse = np.concatenate([self.inverse, inverse_offsets(rs.offsets[order])])
         return True
 
+    def restricted(self, model: ContactModel, keep, keys):
+        """A pool of ``model`` with this one's patterns ``keep`` (their places here, in order), named
+        ``keys`` there, and the place there of each facet row here (-1 where left out)."""
+        out = FacetPool(model)
+        keep = np.asarray(keep, dtype=np.int64)
+        counts = self.first[keep + 1] - self.first[keep]
+        rows = np.concatenate([np.arange(self.first[p], self.first[p + 1]) for p in keep] + [np.zeros(0, np.int64)])
+        where = np.full(len(self.offsets), -1, dtype=np.int32)
+        where[rows] = np.arange(len(rows))
+        out.ids = list(keys)
+        out.normals, out.offsets, out.inverse, out.radius = (a[rows] for a in (self.normals, self.offsets,
+                                                                               self.inverse, self.radius))
+        out.first = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        place = np.full(len(self.ids), -1, dtype=np.int64)
+        place[keep] = np.arange(len(keep))
+        kept = place[self.cliff_owner] >= 0
+        out.cliffs, out.cliff_owner = self.cliffs[kept], place[self.cliff_owner[kept]]
+        return out, where
+
     def nbytes(self) -> int:
         table = self._table[1][0].nbytes if self._table is not None else 0
         return table + sum(a.nbytes for a in (self.normals, self.offsets, self.inverse, self.radius, self.first,
@@ -189,6 +208,18 @@ class VertexMesh:
     def _tables(self):
         return self._verts, self._gauge, self._facet
 
+    def restricted(self, pool: FacetPool, keep, where) -> VertexMesh:
+        """The same vertices with the values of this mesh's patterns ``keep`` only, for ``pool``
+        (FacetPool.restricted: ``where`` maps the facet rows). It takes over this mesh's vertices
+        and their index: this mesh is not to be used after."""
+        out = object.__new__(VertexMesh)
+        out.pool, out.n, out.computed, out.compiled = pool, self.n, 0, self.compiled
+        out._verts, out.index = self._verts, self.index
+        out._gauge = self.gauge[:, keep]
+        facet = self._facet[:self.n][:, keep]
+        out._facet = np.where(facet >= 0, where[np.maximum(facet, 0)], -1).astype(np.int32)
+        return out
+
     def nbytes(self) -> int:
         """Bytes of the tables, the index of the vertices included (about INDEX_BYTES a vertex)."""
         return sum(a.nbytes for a in self._tables()) + INDEX_BYTES * len(self.index)
@@ -305,8 +336,9 @@ class Frontier:
     their children's), in arrays whose first ``n`` rows are live. A split cell's slot takes
     its first child; the second children are appended."""
 
-    def __init__(self, cells, lower, x, size, active):
+    def __init__(self, cells, lower, x, size, active, keep_leaves: bool = False):
         self.n = 0
+        self.left = [] if keep_leaves else None  # the cells that left, when kept (leaves())
         self.cells = np.zeros((0, 6), dtype=np.int64)
         self.lower, self.x, self.size = np.zeros(0), np.zeros((0, 6)), np.zeros(0)
         self.active = np.zeros((0, active.shape[1]))
@@ -324,7 +356,11 @@ class Frontier:
         self.n = m
 
     def nbytes(self) -> int:
-        return sum(a.nbytes for a in self._arrays())
+        return sum(a.nbytes for a in self._arrays()) + sum(a.nbytes for a in self.left or ())
+
+    def leaves(self) -> np.ndarray:
+        """Every cell of the tiling: those that left (kept with ``keep_leaves``) and the live ones."""
+        return np.vstack((self.left or []) + [self.cells[:self.n]])
 
     def growth(self, rows: int) -> int:
         """Bytes newly allocated by appending ``rows`` cells, at most."""
@@ -359,6 +395,8 @@ class Frontier:
         if not ok.any():
             return INF
         least = float(self.lower[:n][ok].min())
+        if self.left is not None:
+            self.left.append(self.cells[:n][ok])
         keep = np.flatnonzero(~ok)
         m = len(keep)
         for a in self._arrays():
@@ -374,3 +412,22 @@ class Frontier:
             a[sel] = r[:k]
         self._append(children[k:], lower[k:], x[k:], size[k:], active[k:])
         return self.drop_above(target)
+
+
+class Tiling:
+    """Where a bracket ended: its pool (whose keys index ``patterns``), its mesh, every cell of its
+    tiling and the direction of its upper bound. It is the start of one bracket of a model whose
+    patterns are among these (the non-penetration model of model_check.py: certify's ``seed``),
+    which takes its tables (:meth:`take`), so that they are not held twice."""
+
+    def __init__(self, patterns: list, pool: FacetPool, mesh: VertexMesh, cells, upper_l):
+        self._parts = (patterns, pool, mesh, np.asarray(cells), upper_l)
+
+    def __len__(self) -> int:
+        """Its cells (0 once taken)."""
+        return 0 if self._parts is None else len(self._parts[3])
+
+    def take(self) -> tuple:
+        """(patterns, pool, mesh, cells, upper_l), once; None after."""
+        parts, self._parts = self._parts, None
+        return parts

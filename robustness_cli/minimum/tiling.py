@@ -107,9 +107,11 @@ def _dual_bound(a, b, u):
 
 def longest_edges(verts, cells) -> np.ndarray:
     """The squared length of each cell's longest edge."""
-    pts = verts[cells]
-    ia, ib = np.triu_indices(6, 1)
-    return ((pts[:, ia] - pts[:, ib]) ** 2).sum(axis=2).max(axis=1)
+    out = np.zeros(len(cells))
+    for a, b in zip(*np.triu_indices(6, 1), strict=True):  # an edge at a time: no (n, 15, 6) temporaries
+        d = verts[cells[:, a]] - verts[cells[:, b]]
+        np.maximum(out, (d * d).sum(axis=1), out=out)
+    return out
 
 
 def probe_point(x, vertices) -> np.ndarray:
