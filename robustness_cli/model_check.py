@@ -51,6 +51,7 @@ from .patterns import describe
 from .tolerances import value_slack
 
 INF = float("inf")
+SAME_BRACKET = "the paper's bracket: the two models have the same maximal patterns, so the same z along every direction"
 
 
 @dataclass(frozen=True)
@@ -110,9 +111,10 @@ def check(result, certify=None, paper_bracket=None, memory=None) -> ModelCheck:
 
     ``certify`` = (gap, budget) also brackets the non-penetration model's minimum over every
     direction (its tables within ``memory`` MB, the default when None); ``paper_bracket`` is the
-    paper's bracket (certify.Certified) to compare it with. When it kept its tiling
-    (``keep_tiling``), the non-penetration bracket starts from that tiling: its patterns are
-    among the paper's, so the cells and the values at their vertices serve it too."""
+    paper's bracket (certify.Certified, with the same gap and budget) to compare it with. When the
+    two models have the same maximal patterns, it is the non-penetration bracket too; else, when
+    it kept its tiling (``keep_tiling``), the non-penetration bracket starts from that tiling: its
+    patterns are among the paper's, so the cells and the values at their vertices serve it."""
     t0 = time.perf_counter()
     values = np.asarray(result.direction_values, dtype=float)
     base = {"paper_status": result.status, "paper_value": float(result.minimax),
@@ -129,8 +131,14 @@ def check(result, certify=None, paper_bracket=None, memory=None) -> ModelCheck:
         from .minimum.certify import DEFAULT_MEMORY
         from .minimum.certify import certify as bracket_of
 
-        seed = getattr(paper_bracket, "tiling", None)  # where the paper's bracket ended, when it was kept
-        bracket = bracket_of(found.result, *certify, memory=DEFAULT_MEMORY if memory is None else memory, seed=seed)
+        if _same_patterns(model, np_model) and paper_bracket is not None and \
+                (paper_bracket.target_gap, paper_bracket.budget) == tuple(certify):
+            # the same maximal patterns: z is the paper's along every direction, and so is its bracket
+            bracket = dataclasses.replace(paper_bracket, lp_solves=0, seconds=0.0, tiling=None, note=SAME_BRACKET)
+        else:
+            seed = getattr(paper_bracket, "tiling", None)  # where the paper's bracket ended, when it was kept
+            bracket = bracket_of(found.result, *certify, memory=DEFAULT_MEMORY if memory is None else memory,
+                                 seed=seed)
         disjoint = None
         if paper_bracket is not None and paper_bracket.lower is not None:
             disjoint = bool(bracket.upper < paper_bracket.lower - value_slack(paper_bracket.lower, result.value_unit))
@@ -150,6 +158,12 @@ class _Found:
     searched: int  # directions searched
     lp_solves: int
     result: object = None  # its measure.Result over every direction, when computed
+
+
+def _same_patterns(model, np_model) -> bool:
+    """Do the paper's model and the non-penetration model have the same maximal patterns?"""
+    listed = [kinematics.maximal_patterns(m.dimensionless()).maximal for m in (model, np_model)]
+    return set(listed[0]) == set(listed[1])
 
 
 def _full(np_model) -> _Found:

@@ -322,3 +322,23 @@ def test_the_non_penetration_bracket_starts_from_the_papers_tiling():
     rng = np.random.default_rng(7)
     for v in rng.standard_normal((30, 6)):
         assert search.along(v / np.linalg.norm(v)).value >= seeded.lower * (1 - 1e-9) - 1e-12
+
+
+def test_models_with_the_same_maximal_patterns_share_their_bracket():
+    """push-stationary: non-penetration keeps every maximal pattern, so z is the same along every
+    direction, and the paper's bracket is the non-penetration bracket (a fresh one overlaps it)."""
+    from robustness_cli import measure
+    from robustness_cli.minimum import certify
+
+    res = paper_result("push-stationary")
+    np_model = dataclasses.replace(res.model, non_penetration=True)
+    assert model_check._same_patterns(res.model, np_model)
+    paper = certify.certify(res, gap=0.05, keep_tiling=True)
+    check = model_check.check(res, (0.05, certify.DEFAULT_BUDGET), paper)
+    b = check.certified
+    assert (b.lower, b.upper, b.status, b.note) == (paper.lower, paper.upper, paper.status, model_check.SAME_BRACKET)
+    assert check.certified_differs is False and b.lp_solves == 0
+    fresh = certify.certify(measure.evaluate(np_model), gap=0.05)
+    assert at_most(fresh.lower, b.upper) and at_most(b.lower, fresh.upper)
+    other = model_check.check(res, (0.02, certify.DEFAULT_BUDGET), paper)  # another gap: its own bracket
+    assert other.certified.note != model_check.SAME_BRACKET and other.certified.gap <= 0.02 + 1e-12

@@ -293,13 +293,14 @@ class Bracket:
         if res.critical_direction is not None and res.minimax <= tolerances.value_slack(0.0, res.value_unit):
             self.upper = 0.0
             return self._finish(0.0, "closed", "the value is 0 and an equilibrium exists: no direction is lower")
+        dirs, first = first_tiling()
         cells = self._seeded() if self.seed is not None else None
         if cells is None:
-            dirs, cells = first_tiling()
+            cells = first
             if res.critical_direction is not None:
                 self.exact(res.critical_vector)  # capped at its own value: its pattern for the pool
-            for l in dirs:
-                self.exact(l)
+        for l in dirs:  # (a seed's patterns are one start for the pool, these the other)
+            self.exact(l)
         if not self.pool.ids:
             reasons = sorted(set(self.pool.rejected.values()))
             return self._finish(None, "not-certifiable",
