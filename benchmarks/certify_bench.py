@@ -6,14 +6,14 @@ eq. (33) (its time: the enumeration and the search, best of 3), the --refine val
 alone, its default budget), and the certified bracket with its status, cells, LP solves, seconds,
 the ratio of its seconds to the 76-direction value's, the gap it had reached after 5, 20 and 60 s
 (from the run's trace), the bracket's own tables at their largest (Certified.peak_memory) and the
-case's process's peak resident set (its getrusage(RUSAGE_SELF).ru_maxrss at the end, imports and
+case's process's peak resident set (its getrusage(RUSAGE_SELF).ru_maxrss after the bracket, imports and
 the 76-direction evaluations included). Each run
 may take at most ``max_seconds`` (60 by default: the time a user is promised).
 
 Where the bracket closed, the model check that `robustness run --certify` runs after it
 (model_check.check: the non-penetration model evaluated and bracketed, its bracket started from
-the paper's tiling), with its seconds and the non-penetration bracket's cells, beside the same
-bracket started from the first tiling (the two in one process).
+the paper's tiling), with its seconds, the non-penetration bracket's cells and the peak resident
+set after it, beside the same bracket started from the first tiling (the two in one process).
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ CASES = [
 HEADER = ["scenario", "76 directions", "76-direction s", "--refine", "lower", "upper", "gap", "status", "cells",
           "LP solves", "seconds", "ratio to 76 directions", "gap at 5 s", "gap at 20 s", "gap at 60 s",
           "patterns in the bound", "tables MB", "peak RSS MB", "model check s", "its cells",
-          "from the first tiling s", "its cells"]
+          "peak RSS with it MB", "from the first tiling s", "its cells"]
 
 
 def _pct(g):
@@ -72,20 +72,23 @@ def one(index: int, max_seconds: float) -> dict:
         best = min(best, time.perf_counter() - t0)
     refined = refine.refine(result)
     c = certify.certify(result, max_seconds=max_seconds, keep_tiling=True)
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     check = fresh = None
+    checked_rss = None
     if c.status == "closed":
         check = model_check.check(result, (certify.DEFAULT_GAP, certify.DEFAULT_BUDGET), c)
+        checked_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         if check.certified is not None:
             fresh = certify.certify(measure.evaluate(dataclasses.replace(result.model, non_penetration=True)),
                                     max_seconds=max_seconds)
     seeded = check.certified if check is not None else None
-    return {"check": None if seeded is None else [check.seconds, seeded.cells],
+    return {"check": None if seeded is None else [check.seconds, seeded.cells, checked_rss],
             "fresh": None if fresh is None else [fresh.seconds, fresh.cells],
             "minimax": result.minimax, "t76": best, "refined": refined.value, "lower": c.lower, "upper": c.upper,
             "gap": c.gap, "status": c.status, "cells": c.cells, "lp_solves": c.lp_solves, "seconds": c.seconds,
             "gaps": [c.gap_at(s) for s in (5, 20, 60)], "patterns": c.patterns,
             "tables": getattr(c, "peak_memory", float("nan")),  # an older version has no such field
-            "rss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
+            "rss": rss}
 
 
 def rows(max_seconds: float = 60.0, progress=print, cases=None):
@@ -100,7 +103,8 @@ def rows(max_seconds: float = 60.0, progress=print, cases=None):
                     _num(d["upper"]), _pct(d["gap"]), d["status"], d["cells"], d["lp_solves"], f"{d['seconds']:.2f}",
                     f"{d['seconds'] / d['t76']:.0f}", *(_pct(g) for g in d["gaps"]), d["patterns"],
                     f"{d['tables']:.1f}", f"{d['rss']:.0f}",
-                    *(["-", "-"] if d["check"] is None else [f"{d['check'][0]:.2f}", d["check"][1]]),
+                    *(["-"] * 3 if d["check"] is None else [f"{d['check'][0]:.2f}", d["check"][1],
+                                                              f"{d['check'][2]:.0f}"]),
                     *(["-", "-"] if d["fresh"] is None else [f"{d['fresh'][0]:.2f}", d["fresh"][1]])])
         progress(out[-1])
     return out

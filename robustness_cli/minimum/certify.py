@@ -91,7 +91,7 @@ class Certified:
     memory: float = DEFAULT_MEMORY  # MB the bracket's tables may take (the budget of --certify-memory)
     peak_memory: float = 0.0  # MB its tables took at most
     trace: tuple = field(default=(), repr=False)  # (seconds, cells, lower, upper) as it went
-    tiling: object = field(default=None, repr=False)  # pool.Tiling where it ended, with keep_tiling
+    tiling: object = field(default=None, repr=False, compare=False)  # pool.Tiling where it ended (keep_tiling)
 
     def gap_at(self, seconds: float) -> float | None:
         """The gap reached within ``seconds`` of the start (None before the first bound)."""
