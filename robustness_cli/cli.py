@@ -203,7 +203,7 @@ def run(scenario, method, search, exhaustive, sets, json_path, csv_path, quiet, 
         bracket_options = certify_options(certify_on, gap, certify_budget, certify_memory)
         memory = certify.DEFAULT_MEMORY if certify_memory is None else certify_memory
     except InputError as exc:
-        exc.file = scenario
+        exc.file = exc.file or scenario
         raise
     sc = api.load_scenario(scenario, overrides_from(sets, scenario))
     if exhaustive:
@@ -581,7 +581,7 @@ def simulate(scenario, sets, certify_on, gap, count, seed, given, json_path, out
 
             onset_plot.pyplot()
     except InputError as exc:
-        exc.file = scenario
+        exc.file = exc.file or scenario
         raise
     sc = api.load_scenario(scenario, overrides_from(sets, scenario))
     report = sim.simulate(sc, contact, protocol, certify=certify_on, directions=count, seed=seed, given=directions,

@@ -9,6 +9,7 @@ from conftest import PAPER, nnls_problems, require_extra
 from scipy.optimize import nnls as scipy_nnls
 
 from robustness_cli import contact_model, measure, scenario
+from robustness_cli.errors import InputError
 from robustness_cli.minimum import certify, compiled, nnls, tiling
 
 require_extra("numba", "fast")
@@ -140,3 +141,61 @@ def test_loops_that_do_not_compile_leave_the_numpy_forms(monkeypatch):
     assert not compiled.available() and not compiled.warm()
     e, t = nnls_problems(5, n=20)
     np.testing.assert_array_equal(tiling.nonnegative_least_squares(e, t, compiled=True), nnls.batched(e, t))
+
+
+def test_the_loops_split_over_threads_give_the_answers_of_one_piece(monkeypatch):
+    """Each problem's answer is its own: a stack split over threads gives, bit for bit, what one
+    call gives; so does a whole bracket."""
+    b = _bracket("tumbling.yaml", [("object.pose.angle_deg", 20)], 20_000)
+    cells, lower = b.front.cells[:b.front.n], b.front.lower[:b.front.n]
+    assert len(cells) > 4 * compiled.THREAD_ROWS
+    pts = b.mesh.verts[cells]
+    ia, ib = np.triu_indices(6, 1)
+    length = ((pts[:, ia] - pts[:, ib]) ** 2).sum(axis=2)
+    rng = np.random.default_rng(3)
+    points = rng.standard_normal((3000, 6))
+    points /= np.linalg.norm(points, axis=1)[:, None]
+    patterns = rng.integers(0, len(b.pool.ids), len(points))
+    table = b.pool.facet_table()
+
+    def loops():
+        g, some, unbounded = compiled.joint_rows(b.mesh.gauge, cells)
+        solve = some & ~unbounded
+        bounds = compiled.least_distance(pts[solve], g[solve], None, None)
+        again = compiled.least_distance(pts[solve], g[solve], bounds[2], float(np.median(bounds[0])))
+        z, facet = compiled.limited(points, patterns, table)  # (the facet is read only where z_j > 0)
+        return (g, some, unbounded, *bounds, *again, *compiled.cliff_cuts(pts, b.mesh.gauge, cells, lower, length,
+                                                                          b.pool),
+                z, np.where(z > 0, facet, -1), compiled.most(points, table, 1.0),
+                compiled.nnls(np.repeat(g[solve][:, :, :, None], 2, axis=3).reshape(-1, 7, 12)[:600],
+                              np.ones((600, 7))))
+
+    monkeypatch.setattr(compiled, "_THREADS", 1)
+    one = loops()
+    for threads in (2, 3):
+        monkeypatch.setattr(compiled, "_THREADS", threads)
+        for a, c in zip(one, loops(), strict=True):
+            np.testing.assert_array_equal(a, c)
+    sc = scenario.load(PAPER / "tumbling.yaml", [("object.pose.angle_deg", 8)])
+    result = measure.evaluate(contact_model.build(sc), "paper", "fast")
+    brackets = []
+    for threads in (1, 2):
+        monkeypatch.setattr(compiled, "_THREADS", threads)
+        c = certify.certify(result)
+        brackets.append((c.lower, c.upper, c.cells, c.lp_solves))
+    assert brackets[0] == brackets[1] and brackets[0][2] > certify.COMPILED_AFTER
+
+
+def test_the_number_of_threads(monkeypatch):
+    monkeypatch.setattr(compiled, "_THREADS", None)
+    monkeypatch.setenv("ROBUSTNESS_THREADS", "3")
+    assert compiled.threads() == 3
+    for bad in ("0", "two", "-1", ""):
+        monkeypatch.setenv("ROBUSTNESS_THREADS", bad)
+        with pytest.raises(InputError, match="ROBUSTNESS_THREADS: must be a whole number of at least 1"):
+            compiled.threads()
+    monkeypatch.delenv("ROBUSTNESS_THREADS")
+    assert compiled.threads() >= 1
+    compiled.set_threads(2)
+    assert compiled.threads() == 2
+    compiled.set_threads(None)

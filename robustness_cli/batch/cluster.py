@@ -62,7 +62,16 @@ def connect(scheduler):
 
 def _evaluate(plan, task):
     """One row, on a worker (the scattered plan arrives as the worker's own object)."""
-    return compute(plan, task)
+    return _on_one_thread(compute, plan, task)
+
+
+def _on_one_thread(fn, shared, item):
+    """fn(shared, item) on a worker, its compiled loops on the task's own thread (the worker's
+    threads share its CPUs)."""
+    from ..minimum import compiled
+
+    compiled.set_threads(1)
+    return fn(shared, item)
 
 
 def results(plan, tasks, scheduler, window: int | None = None):
@@ -150,7 +159,8 @@ def worker_map(fn, shared, scheduler):
 
         def run(items):
             call = next(calls)
-            futures = {client.submit(fn, ref, item, key=f"robustness-map-{token}-{call}-{i}", pure=False): i
+            futures = {client.submit(_on_one_thread, fn, ref, item, key=f"robustness-map-{token}-{call}-{i}",
+                                     pure=False): i
                        for i, item in enumerate(items)}
             pending = set(futures)
             try:

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from .. import files
 from ..errors import InputError
+from ..minimum import compiled
 from .grid import INVALID_POINT, Plan, cell_text, compute, csv_line, json_line
 from .table import parse_csv
 
@@ -29,8 +30,9 @@ ORPHAN_POLL_SECONDS = 0.2  # how often a --jobs worker checks that its parent is
 _WORKER_PLAN = None
 
 
-def _init_worker(plan):
+def _init_worker(plan, threads: int = 1):
     global _WORKER_PLAN
+    compiled.set_threads(threads)  # the processes of a pool share the CPUs
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops the pool
     # A worker whose parent is gone (killed) exits quietly: on a write to the closed result pipe
     # (SIGPIPE, not a BrokenPipeError traceback), and at once when the watchdog sees it orphaned,
@@ -60,12 +62,17 @@ def results(plan: Plan, tasks=None, jobs: int = 1):
             yield compute(plan, t)
         return
     _ = plan.sweep_id  # computed once here, so that the workers receive it with the plan
-    with multiprocessing.Pool(len(head), initializer=_init_worker, initargs=(plan,)) as pool:
+    with multiprocessing.Pool(len(head), initializer=_init_worker, initargs=(plan, _threads(len(head)))) as pool:
         yield from pool.imap(_work, itertools.chain(head, tasks), chunksize=1)
 
 
-def _init_mapper(fn, shared):
-    _init_worker((fn, shared))
+def _threads(jobs: int) -> int:
+    """The compiled loops' threads for each of ``jobs`` processes."""
+    return max(1, compiled.threads() // jobs)
+
+
+def _init_mapper(fn, shared, threads):
+    _init_worker((fn, shared), threads)
 
 
 def _apply(numbered):
@@ -83,7 +90,7 @@ def worker_map(fn, shared, jobs: int = 1):
     if jobs <= 1:
         yield lambda items: ((i, fn(shared, item)) for i, item in enumerate(items))
         return
-    with multiprocessing.Pool(jobs, initializer=_init_mapper, initargs=(fn, shared)) as pool:
+    with multiprocessing.Pool(jobs, initializer=_init_mapper, initargs=(fn, shared, _threads(jobs))) as pool:
         yield lambda items: pool.imap_unordered(_apply, list(enumerate(items)), chunksize=1)
 
 

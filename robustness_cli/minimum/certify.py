@@ -102,8 +102,10 @@ class Certified:
 
 
 def check_options(gap=DEFAULT_GAP, budget=DEFAULT_BUDGET, memory=DEFAULT_MEMORY) -> None:
-    """InputError unless 0 < gap < 1, the budget is a whole number of at least 1 and the memory
-    budget a number of megabytes within limits.CERTIFY_MEMORY_MB."""
+    """InputError unless 0 < gap < 1, the budget is a whole number of at least 1, the memory
+    budget a number of megabytes within limits.CERTIFY_MEMORY_MB and ROBUSTNESS_THREADS, where
+    set, a number of threads (compiled.threads)."""
+    compiled_loops.threads()
     if isinstance(gap, bool) or not isinstance(gap, (int, float)) or not 0.0 < gap < 1.0:
         raise InputError(f"--gap must be a number between 0 and 1 (exclusive), got {gap!r}")
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
@@ -293,14 +295,15 @@ class Bracket:
         if res.critical_direction is not None and res.minimax <= tolerances.value_slack(0.0, res.value_unit):
             self.upper = 0.0
             return self._finish(0.0, "closed", "the value is 0 and an equilibrium exists: no direction is lower")
-        dirs, first = first_tiling()
-        cells = self._seeded() if self.seed is not None else None
-        if cells is None:
-            cells = first
+        dirs, cells = first_tiling()
+        seeded = self._seeded() if self.seed is not None else None
+        if seeded is not None:
+            cells = seeded  # (its patterns are the pool's start)
+        else:
             if res.critical_direction is not None:
                 self.exact(res.critical_vector)  # capped at its own value: its pattern for the pool
-        for l in dirs:  # (a seed's patterns are one start for the pool, these the other)
-            self.exact(l)
+            for l in dirs:
+                self.exact(l)
         if not self.pool.ids:
             reasons = sorted(set(self.pool.rejected.values()))
             return self._finish(None, "not-certifiable",

@@ -13,19 +13,66 @@ of their time in calls over the rows still running, not in arithmetic. Each give
 form's answers to rounding. The bracket uses them once it has run long enough to repay loading
 them (numba compiles them once per machine and caches the result next to kernels.py); without
 numba it keeps the numpy forms.
+
+Each problem's answer is its own, and the loops release the GIL: a large stack is split into
+contiguous parts solved on :func:`threads` threads at once, with the same answers as in one
+piece (``ROBUSTNESS_THREADS``, else the CPUs this process may use; a sweep's processes share them).
 """
 
 from __future__ import annotations
 
+import os
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
 from .. import tolerances
+from ..errors import InputError
 
 INF = float("inf")
+THREAD_ROWS = 256  # a stack of fewer problems per thread than this is solved in one piece
 _KERNELS = None  # {name: compiled function} once built; {} when numba is not installed
+_THREADS = None  # set_threads(); None: ROBUSTNESS_THREADS, else the CPUs this process may use
+_POOL = None  # (process id, threads beside the caller's), made on first use in each process
+
+
+def threads() -> int:
+    """How many threads a large stack of problems is split over."""
+    if _THREADS is not None:
+        return _THREADS
+    given = os.environ.get("ROBUSTNESS_THREADS")
+    if given is not None:
+        if not given.strip().isdigit() or int(given) < 1:
+            raise InputError(f"must be a whole number of at least 1, got {given!r}",
+                             file="the environment variable ROBUSTNESS_THREADS")
+        return int(given)
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+def set_threads(n: int | None) -> None:
+    """Split the loops over ``n`` threads from now on in this process (None: the default)."""
+    global _THREADS
+    _THREADS = None if n is None else max(1, int(n))
+
+
+def _rows(call, n: int):
+    """``call(rows)`` for the problems 0 .. n-1, in contiguous parts on threads() threads, its
+    arrays (or tuples of arrays) joined in order: the answers of ``call(slice(0, n))``."""
+    k = min(threads(), n // THREAD_ROWS)
+    if k <= 1:
+        return call(slice(0, n))
+    global _POOL
+    if _POOL is None or _POOL[0] != os.getpid() or _POOL[1]._max_workers < k - 1:  # (a forked child makes its own)
+        _POOL = (os.getpid(), ThreadPoolExecutor(k - 1, thread_name_prefix="robustness-loops"))
+    ends = np.linspace(0, n, k + 1).astype(int)
+    parts = [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:], strict=True)]
+    others = [_POOL[1].submit(call, part) for part in parts[1:]]
+    got = [call(parts[0])] + [f.result() for f in others]
+    if isinstance(got[0], tuple):
+        return tuple(np.concatenate([g[i] for g in got]) for i in range(len(got[0])))
+    return np.concatenate(got)
 
 
 def available() -> bool:
@@ -37,23 +84,27 @@ def nnls(e, t, guess=None) -> np.ndarray:
     """nnls.batched(e, t, guess), one problem after another in the compiled loop."""
     n, r, m = e.shape
     start = np.zeros((n, m), dtype=np.bool_) if guess is None else np.ascontiguousarray(guess, dtype=np.bool_)
-    return _need("lawson_hanson")(np.ascontiguousarray(e, dtype=float), np.ascontiguousarray(t, dtype=float),
-                                  start, tolerances.NNLS_ITERATIONS, tolerances.NNLS_RIDGE, tolerances.NNLS_TOLERANCE)
+    e, t, loop = np.ascontiguousarray(e, dtype=float), np.ascontiguousarray(t, dtype=float), _need("lawson_hanson")
+    return _rows(lambda s: loop(e[s], t[s], start[s], tolerances.NNLS_ITERATIONS, tolerances.NNLS_RIDGE,
+                                tolerances.NNLS_TOLERANCE), n)
 
 
 def limited(points, patterns, table):
     """z_j at unit direction points[t] for pool pattern patterns[t], and the row of the facet with
     b_f > 0 that limits it (-1 for none): FacetPool.limited for many (direction, pattern) pairs.
     ``table``: FacetPool.facet_table()."""
-    return _need("limited")(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(patterns, dtype=np.int64),
-                            *table, tolerances.FACET_PRODUCT, tolerances.VALUE_ATOL, tolerances.VALUE_RTOL)
+    points, patterns = np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(patterns, dtype=np.int64)
+    loop = _need("limited")
+    return _rows(lambda s: loop(points[s], patterns[s], *table, tolerances.FACET_PRODUCT, tolerances.VALUE_ATOL,
+                                tolerances.VALUE_RTOL), len(points))
 
 
 def most(points, table, cap):
     """max_j z_j at each unit direction of ``points`` over the pool's patterns (FacetPool.values
     then the maximum), except that where it reaches ``cap`` some value >= cap is given."""
-    return _need("most")(np.ascontiguousarray(points, dtype=float), *table, float(cap), tolerances.FACET_PRODUCT,
-                         tolerances.VALUE_ATOL, tolerances.VALUE_RTOL)
+    points, loop = np.ascontiguousarray(points, dtype=float), _need("most")
+    return _rows(lambda s: loop(points[s], *table, float(cap), tolerances.FACET_PRODUCT, tolerances.VALUE_ATOL,
+                                tolerances.VALUE_RTOL), len(points))
 
 
 def least_distance(vertices, gauges, guess, target):
@@ -62,16 +113,19 @@ def least_distance(vertices, gauges, guess, target):
     n, k = gauges.shape[0], gauges.shape[1]
     has_guess = guess is not None and target is not None
     start = np.ascontiguousarray(guess, dtype=float) if guess is not None else np.zeros((n, 6 + k))
-    return _need("least_distance")(
-        np.ascontiguousarray(vertices, dtype=float), np.ascontiguousarray(gauges, dtype=float), start,
-        guess is not None, has_guess, INF if target is None else float(target), tolerances.WITNESS_SLACK,
-        tolerances.BOUND_ROUNDING, tolerances.BOUND_SAFETY, tolerances.NNLS_ITERATIONS, tolerances.NNLS_RIDGE,
-        tolerances.NNLS_TOLERANCE)
+    vertices, gauges = np.ascontiguousarray(vertices, dtype=float), np.ascontiguousarray(gauges, dtype=float)
+    loop = _need("least_distance")
+    return _rows(lambda s: loop(vertices[s], gauges[s], start[s], guess is not None, has_guess,
+                                INF if target is None else float(target), tolerances.WITNESS_SLACK,
+                                tolerances.BOUND_ROUNDING, tolerances.BOUND_SAFETY, tolerances.NNLS_ITERATIONS,
+                                tolerances.NNLS_RIDGE, tolerances.NNLS_TOLERANCE), n)
 
 
 def joint_rows(gauge, cells):
     """certify.joint_rows(gauge, cells), one cell after another in the compiled loop."""
-    return _need("joint_rows")(np.ascontiguousarray(gauge, dtype=float), np.ascontiguousarray(cells, dtype=np.int64))
+    gauge, cells, loop = np.ascontiguousarray(gauge, dtype=float), np.ascontiguousarray(cells, dtype=np.int64), \
+        _need("joint_rows")
+    return _rows(lambda s: loop(gauge, cells[s]), len(cells))
 
 
 def cliff_cuts(points, gauge, cells, lower, length, pool):
@@ -79,10 +133,13 @@ def cliff_cuts(points, gauge, cells, lower, length, pool):
     cell after another in the compiled loop: (edge or -1, fraction) per cell."""
     owner = pool.cliff_owner  # nondecreasing: each pattern's cliffs enter with it
     first = np.searchsorted(owner, np.arange(len(pool.ids) + 1)).astype(np.int64)
-    return _need("cliff_cuts")(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(gauge, dtype=float),
-                               np.ascontiguousarray(cells, dtype=np.int64), np.ascontiguousarray(lower, dtype=float),
-                               np.ascontiguousarray(length, dtype=float), np.ascontiguousarray(pool.cliffs),
-                               first, tolerances.FACET_PRODUCT, tolerances.CUT_EDGE_RATIO, tolerances.CUT_FRACTION)
+    points, gauge = np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(gauge, dtype=float)
+    cells, lower = np.ascontiguousarray(cells, dtype=np.int64), np.ascontiguousarray(lower, dtype=float)
+    length, cliffs, loop = np.ascontiguousarray(length, dtype=float), np.ascontiguousarray(pool.cliffs), \
+        _need("cliff_cuts")
+    return _rows(lambda s: loop(points[s], gauge, cells[s], lower[s], length[s], cliffs, first,
+                                tolerances.FACET_PRODUCT, tolerances.CUT_EDGE_RATIO, tolerances.CUT_FRACTION),
+                 len(cells))
 
 
 def warm() -> bool:

@@ -107,9 +107,10 @@ def _dual_bound(a, b, u):
 
 def longest_edges(verts, cells) -> np.ndarray:
     """The squared length of each cell's longest edge."""
+    pts = verts[cells]
     out = np.zeros(len(cells))
     for a, b in zip(*np.triu_indices(6, 1), strict=True):  # an edge at a time: no (n, 15, 6) temporaries
-        d = verts[cells[:, a]] - verts[cells[:, b]]
+        d = pts[:, a] - pts[:, b]
         np.maximum(out, (d * d).sum(axis=1), out=out)
     return out
 
