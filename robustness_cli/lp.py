@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,23 +38,28 @@ class Solution:
     row_dual: np.ndarray | None = None  # HiGHS's sign convention; see dual_bound()
 
 
+_STDOUT_SWAP = threading.Lock()  # one thread at a time swaps file descriptor 1
+
+
 @contextlib.contextmanager
 def _quiet_stdout():
-    """Silence file descriptor 1 while HiGHS prints its banner at construction."""
-    try:
-        fd = os.dup(1)
-    except OSError:  # no standard output at all
-        yield
-        return
-    try:
-        with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), 1)
-            try:
-                yield
-            finally:
-                os.dup2(fd, 1)
-    finally:
-        os.close(fd)
+    """Silence file descriptor 1 while HiGHS prints its banner at construction (one thread at a
+    time: the bracket enters patterns on several)."""
+    with _STDOUT_SWAP:
+        try:
+            fd = os.dup(1)
+        except OSError:  # no standard output at all
+            yield
+            return
+        try:
+            with open(os.devnull, "w") as devnull:
+                os.dup2(devnull.fileno(), 1)
+                try:
+                    yield
+                finally:
+                    os.dup2(fd, 1)
+        finally:
+            os.close(fd)
 
 
 def _highs():

@@ -209,8 +209,8 @@ class Bracket:
             and compiled_loops.available()
 
     # -- the upper side --------------------------------------------------------------------
-    def exact(self, l):
-        """z at unit direction l, exactly: a new upper bound and a new pattern for the pool."""
+    def exact(self, l, enter: bool = True):
+        """z at unit direction l, exactly: a new upper bound and (``enter``) a new pattern for the pool."""
         l = np.asarray(l, dtype=float)
         l = l / np.linalg.norm(l)
         if self.limit is not None and self.evaluations >= self.limit:
@@ -219,7 +219,7 @@ class Bracket:
         value, key = self.z(l, self.upper)
         if value < self.upper:
             self.upper, self.upper_l, self.upper_key, self.upper_words = float(value), l, key, None
-        if key is not None:
+        if key is not None and enter:
             self.pool.add(key, self.z.pattern(key))
         return value, key
 
@@ -300,10 +300,11 @@ class Bracket:
         if seeded is not None:
             cells = seeded  # (its patterns are the pool's start)
         else:
-            if res.critical_direction is not None:
-                self.exact(res.critical_vector)  # capped at its own value: its pattern for the pool
-            for l in dirs:
-                self.exact(l)
+            # the critical direction capped at its own value, for its pattern; the pool takes the
+            # patterns of all of them at once
+            first = [res.critical_vector] if res.critical_direction is not None else []
+            keys = [self.exact(l, enter=False)[1] for l in first + list(dirs)]
+            self.pool.add_many((k, self.z.pattern(k)) for k in keys if k is not None)
         if not self.pool.ids:
             reasons = sorted(set(self.pool.rejected.values()))
             return self._finish(None, "not-certifiable",
@@ -353,8 +354,7 @@ class Bracket:
                 self.exact(probe_point(front.x[i], mesh.verts[front.cells[i]]))
             if not everyone and self.cells_seen >= FULL_POOL_AFTER:
                 everyone = True  # few patterns, a slow bracket: every pattern enters, none left to find
-                for j, pattern in enumerate(self.z.patterns):
-                    self.pool.add(j, pattern)
+                self.pool.add_many(enumerate(self.z.patterns))
             if self.upper < before:
                 self.polish(self.upper_l)
             if len(self.pool.ids) > pool_size:

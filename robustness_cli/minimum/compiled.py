@@ -38,6 +38,11 @@ _THREADS = None  # set_threads(); None: ROBUSTNESS_THREADS, else the CPUs this p
 _POOL = None  # (process id, threads beside the caller's), made on first use in each process
 
 
+def available() -> bool:
+    """Whether numba is installed, so that the compiled loops can be used."""
+    return bool(_kernels())
+
+
 def threads() -> int:
     """How many threads a large stack of problems is split over."""
     if _THREADS is not None:
@@ -57,27 +62,48 @@ def set_threads(n: int | None) -> None:
     _THREADS = None if n is None else max(1, int(n))
 
 
-def _rows(call, n: int):
-    """``call(rows)`` for the problems 0 .. n-1, in contiguous parts on threads() threads, its
-    arrays (or tuples of arrays) joined in order: the answers of ``call(slice(0, n))``."""
+def _executor(k: int) -> ThreadPoolExecutor:
+    """Threads beside the caller's, at least ``k`` (a forked child makes its own)."""
+    global _POOL
+    if _POOL is None or _POOL[0] != os.getpid() or _POOL[1]._max_workers < k:
+        _POOL = (os.getpid(), ThreadPoolExecutor(k, thread_name_prefix="robustness-loops"))
+    return _POOL[1]
+
+
+def each(fn, items) -> list:
+    """[fn(item) for item in items] on threads() threads at once, for work that releases Python's
+    lock (qhull, HiGHS, the compiled loops)."""
+    items = list(items)
+    k = min(threads(), len(items))
+    if k <= 1:
+        return [fn(item) for item in items]
+    return list(_executor(k).map(fn, items))
+
+
+def _rows(call, n: int, strided: bool = False):
+    """``call(rows)`` for the problems 0 .. n-1 in parts on threads() threads, its arrays (or
+    tuples of arrays) joined in order: the answers of ``call(slice(0, n))``. The parts are
+    contiguous, or with ``strided`` every k-th problem (problems of uneven cost, in runs)."""
     k = min(threads(), n // THREAD_ROWS)
     if k <= 1:
         return call(slice(0, n))
-    global _POOL
-    if _POOL is None or _POOL[0] != os.getpid() or _POOL[1]._max_workers < k - 1:  # (a forked child makes its own)
-        _POOL = (os.getpid(), ThreadPoolExecutor(k - 1, thread_name_prefix="robustness-loops"))
-    ends = np.linspace(0, n, k + 1).astype(int)
-    parts = [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:], strict=True)]
-    others = [_POOL[1].submit(call, part) for part in parts[1:]]
+    if strided:
+        parts = [slice(j, n, k) for j in range(k)]
+    else:
+        ends = np.linspace(0, n, k + 1).astype(int)
+        parts = [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:], strict=True)]
+    pool = _executor(k - 1)
+    others = [pool.submit(call, part) for part in parts[1:]]
     got = [call(parts[0])] + [f.result() for f in others]
-    if isinstance(got[0], tuple):
-        return tuple(np.concatenate([g[i] for g in got]) for i in range(len(got[0])))
-    return np.concatenate(got)
-
-
-def available() -> bool:
-    """Whether numba is installed, so that the compiled loops can be used."""
-    return bool(_kernels())
+    single = not isinstance(got[0], tuple)
+    got = [(g,) if single else g for g in got]
+    out = []
+    for i, first in enumerate(got[0]):
+        joined = np.empty((n,) + first.shape[1:], dtype=first.dtype)
+        for part, g in zip(parts, got, strict=True):
+            joined[part] = g[i]
+        out.append(joined)
+    return out[0] if single else tuple(out)
 
 
 def nnls(e, t, guess=None) -> np.ndarray:
@@ -95,8 +121,9 @@ def limited(points, patterns, table):
     ``table``: FacetPool.facet_table()."""
     points, patterns = np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(patterns, dtype=np.int64)
     loop = _need("limited")
-    return _rows(lambda s: loop(points[s], patterns[s], *table, tolerances.FACET_PRODUCT, tolerances.VALUE_ATOL,
-                                tolerances.VALUE_RTOL), len(points))
+    return _rows(lambda s: loop(np.ascontiguousarray(points[s]), np.ascontiguousarray(patterns[s]), *table,
+                                tolerances.FACET_PRODUCT, tolerances.VALUE_ATOL, tolerances.VALUE_RTOL),
+                 len(points), strided=True)
 
 
 def most(points, table, cap):

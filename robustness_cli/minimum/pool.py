@@ -38,7 +38,21 @@ class FacetPool:
         """Enter a pattern; False when it is already in, or cannot enter (see ``rejected``)."""
         if key in self.ids or key in self.rejected:
             return False
-        rs = resisted_set(self.model, pattern)
+        return self._enter(key, resisted_set(self.model, pattern))
+
+    def add_many(self, items) -> None:
+        """Enter the patterns of (key, pattern) pairs in order, as :meth:`add` one after another
+        would; their facets are computed on compiled.threads() threads at once (qhull releases
+        Python's lock)."""
+        todo = {}
+        for key, pattern in items:
+            if key not in self.ids and key not in self.rejected:
+                todo.setdefault(key, pattern)
+        sets = compiled_loops.each(lambda pattern: resisted_set(self.model, pattern), todo.values())
+        for key, rs in zip(todo, sets, strict=True):
+            self._enter(key, rs)
+
+    def _enter(self, key, rs) -> bool:
         if rs is None:
             self.rejected[key] = "its wrenches do not span every direction"
             return False
