@@ -15,8 +15,8 @@ them (numba compiles them once per machine and caches the result next to kernels
 numba it keeps the numpy forms.
 
 Each problem's answer is its own, and the loops release the GIL: a large stack is split into
-contiguous parts solved on :func:`threads` threads at once, with the same answers as in one
-piece (``ROBUSTNESS_THREADS``, else the CPUs this process may use; a sweep's processes share them).
+parts solved on :func:`threads` threads at once, with the same answers as in one piece
+(``ROBUSTNESS_THREADS``, else the CPUs this process may use; a sweep's processes share them).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ INF = float("inf")
 THREAD_ROWS = 256  # a stack of fewer problems per thread than this is solved in one piece
 _KERNELS = None  # {name: compiled function} once built; {} when numba is not installed
 _THREADS = None  # set_threads(); None: ROBUSTNESS_THREADS, else the CPUs this process may use
-_POOL = None  # (process id, threads beside the caller's), made on first use in each process
+_POOL = None  # ((process id, threads), their executor), made on first use
 
 
 def available() -> bool:
@@ -62,11 +62,12 @@ def set_threads(n: int | None) -> None:
     _THREADS = None if n is None else max(1, int(n))
 
 
-def _executor(k: int) -> ThreadPoolExecutor:
-    """Threads beside the caller's, at least ``k`` (a forked child makes its own)."""
+def _executor() -> ThreadPoolExecutor:
+    """threads() threads of this process (a forked child, or a new number of threads, makes new ones)."""
     global _POOL
-    if _POOL is None or _POOL[0] != os.getpid() or _POOL[1]._max_workers < k:
-        _POOL = (os.getpid(), ThreadPoolExecutor(k, thread_name_prefix="robustness-loops"))
+    key = (os.getpid(), threads())
+    if _POOL is None or _POOL[0] != key:
+        _POOL = (key, ThreadPoolExecutor(key[1], thread_name_prefix="robustness-loops"))
     return _POOL[1]
 
 
@@ -77,7 +78,7 @@ def each(fn, items) -> list:
     k = min(threads(), len(items))
     if k <= 1:
         return [fn(item) for item in items]
-    return list(_executor(k).map(fn, items))
+    return list(_executor().map(fn, items))
 
 
 def _rows(call, n: int, strided: bool = False):
@@ -92,7 +93,7 @@ def _rows(call, n: int, strided: bool = False):
     else:
         ends = np.linspace(0, n, k + 1).astype(int)
         parts = [slice(int(a), int(b)) for a, b in zip(ends[:-1], ends[1:], strict=True)]
-    pool = _executor(k - 1)
+    pool = _executor()
     others = [pool.submit(call, part) for part in parts[1:]]
     got = [call(parts[0])] + [f.result() for f in others]
     single = not isinstance(got[0], tuple)
