@@ -350,8 +350,9 @@ class Bracket:
             sel = sel[~resolved]  # cells already that small are kept as they are
             before, pool_size = self.upper, len(self.pool.ids)
             probing = rounds % interval == 0
-            for i in sel[:PROBES] if probing else sel[:1]:  # the weakest point every round, more when probing
-                self.exact(probe_point(front.x[i], mesh.verts[front.cells[i]]))
+            keys = [self.exact(probe_point(front.x[i], mesh.verts[front.cells[i]]), enter=False)[1]
+                    for i in (sel[:PROBES] if probing else sel[:1])]  # the weakest point every round, more when probing
+            self.pool.add_many((k, self.z.pattern(k)) for k in keys if k is not None)
             if not everyone and self.cells_seen >= FULL_POOL_AFTER:
                 everyone = True  # few patterns, a slow bracket: every pattern enters, none left to find
                 self.pool.add_many(enumerate(self.z.patterns))
