@@ -111,10 +111,11 @@ def check(result, certify=None, paper_bracket=None, memory=None) -> ModelCheck:
 
     ``certify`` = (gap, budget) also brackets the non-penetration model's minimum over every
     direction (its tables within ``memory`` MB, the default when None); ``paper_bracket`` is the
-    paper's bracket (certify.Certified, with the same gap and budget) to compare it with. When the
-    two models have the same maximal patterns, it is the non-penetration bracket too; else, when
-    it kept its tiling (``keep_tiling``), the non-penetration bracket starts from that tiling: its
-    patterns are among the paper's, so the cells and the values at their vertices serve it."""
+    paper's bracket (certify.Certified) to compare it with. Where the two models have the same
+    maximal patterns and it was made with the same gap and budget, it is the non-penetration
+    bracket too; else, when it kept its tiling (``keep_tiling``), the non-penetration bracket
+    starts from that tiling: its patterns are among the paper's, so the cells and the values at
+    their vertices serve it."""
     t0 = time.perf_counter()
     values = np.asarray(result.direction_values, dtype=float)
     base = {"paper_status": result.status, "paper_value": float(result.minimax),
