@@ -150,3 +150,19 @@ def test_solver_prints_nothing(capfd):
     LinearProgram([1.0], [[1.0]], [-INF], [1.0], [-INF], [INF], maximize=True).solve()
     out, err = capfd.readouterr()
     assert out == "" and err == ""
+
+
+def test_models_made_on_several_threads_leave_standard_output_as_it_was(capfd):
+    """HiGHS's banner is silenced by swapping file descriptor 1 (the bracket enters patterns on
+    several threads): however the threads interleave, descriptor 1 is the same file after."""
+    import os
+    from concurrent.futures import ThreadPoolExecutor
+
+    before = os.fstat(1)
+    with ThreadPoolExecutor(8) as pool:
+        list(pool.map(lambda _: square().solve(), range(200)))
+    after = os.fstat(1)
+    assert (after.st_dev, after.st_ino) == (before.st_dev, before.st_ino)
+    os.write(1, b"still here\n")
+    out, _ = capfd.readouterr()
+    assert out == "still here\n"

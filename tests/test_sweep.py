@@ -280,3 +280,11 @@ def test_cli_resume_refusal_is_one_line(tmp_path):
                   "--resume")
     assert res.returncode == 2 and "cannot resume" in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
+
+
+def test_the_processes_of_a_sweep_share_the_threads_of_the_compiled_loops(monkeypatch):
+    from robustness_cli.batch import sweep
+    from robustness_cli.minimum import compiled
+
+    monkeypatch.setattr(compiled, "_THREADS", 4)
+    assert [sweep._threads(j) for j in (1, 2, 3, 4, 8)] == [4, 2, 1, 1, 1]
