@@ -223,6 +223,11 @@ class Bracket:
             self.pool.add(key, self.z.pattern(key))
         return value, key
 
+    def exact_all(self, directions) -> None:
+        """:meth:`exact` at each direction in turn; their patterns enter the pool at once (add_many)."""
+        keys = [self.exact(l, enter=False)[1] for l in directions]
+        self.pool.add_many((k, self.z.pattern(k)) for k in keys if k is not None)
+
     def polish(self, l) -> None:
         """Local descent of the max over pool patterns from l; the end point is evaluated exactly."""
         if not self.pool.ids or l is None:
@@ -300,11 +305,8 @@ class Bracket:
         if seeded is not None:
             cells = seeded  # (its patterns are the pool's start)
         else:
-            # the critical direction capped at its own value, for its pattern; the pool takes the
-            # patterns of all of them at once
-            first = [res.critical_vector] if res.critical_direction is not None else []
-            keys = [self.exact(l, enter=False)[1] for l in first + list(dirs)]
-            self.pool.add_many((k, self.z.pattern(k)) for k in keys if k is not None)
+            # the critical direction capped at its own value, for its pattern
+            self.exact_all(([res.critical_vector] if res.critical_direction is not None else []) + list(dirs))
         if not self.pool.ids:
             reasons = sorted(set(self.pool.rejected.values()))
             return self._finish(None, "not-certifiable",
@@ -350,9 +352,8 @@ class Bracket:
             sel = sel[~resolved]  # cells already that small are kept as they are
             before, pool_size = self.upper, len(self.pool.ids)
             probing = rounds % interval == 0
-            keys = [self.exact(probe_point(front.x[i], mesh.verts[front.cells[i]]), enter=False)[1]
-                    for i in (sel[:PROBES] if probing else sel[:1])]  # the weakest point every round, more when probing
-            self.pool.add_many((k, self.z.pattern(k)) for k in keys if k is not None)
+            self.exact_all(probe_point(front.x[i], mesh.verts[front.cells[i]])
+                           for i in (sel[:PROBES] if probing else sel[:1]))  # the weakest each round, more when probing
             if not everyone and self.cells_seen >= FULL_POOL_AFTER:
                 everyone = True  # few patterns, a slow bracket: every pattern enters, none left to find
                 self.pool.add_many(enumerate(self.z.patterns))
