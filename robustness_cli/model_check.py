@@ -132,8 +132,8 @@ def check(result, certify=None, paper_bracket=None, memory=None) -> ModelCheck:
         from .minimum.certify import DEFAULT_MEMORY
         from .minimum.certify import certify as bracket_of
 
-        if _same_patterns(model, np_model) and paper_bracket is not None and \
-                (paper_bracket.target_gap, paper_bracket.budget) == tuple(certify):
+        if paper_bracket is not None and (paper_bracket.target_gap, paper_bracket.budget) == tuple(certify) \
+                and _same_patterns(model, np_model):
             # the same maximal patterns: z is the paper's along every direction, and so is its bracket
             bracket = dataclasses.replace(paper_bracket, lp_solves=0, seconds=0.0, tiling=None, note=SAME_BRACKET)
         else:

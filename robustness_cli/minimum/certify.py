@@ -404,10 +404,8 @@ class Bracket:
         self.cells_seen = len(cells)  # (the compiled loops from the start)
         self.pool, where = pool.restricted(self.model, keep, [index[patterns[pool.ids[c]]] for c in keep])
         self.mesh = mesh.restricted(self.pool, keep, where)
-        if self.result.critical_direction is not None:
-            self.exact(self.result.critical_vector)
-        if upper_l is not None:
-            self.exact(upper_l)
+        self.exact_all(([self.result.critical_vector] if self.result.critical_direction is not None else [])
+                       + ([upper_l] if upper_l is not None else []))
         return cells
 
     def _lowest_vertex(self, start: int) -> None:
