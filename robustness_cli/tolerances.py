@@ -186,7 +186,10 @@ CLIP_SLACK = 1e-12
 #: unit directions that agree to SAME_DIRECTION are one vertex of the cells. A cell is cut where a
 #: pattern's domain ends only on an edge whose squared length is at least CUT_EDGE_RATIO of the
 #: longest edge's, farther than CUT_FRACTION of it from both ends, and while |det V| / L^5 (L its
-#: longest edge) is above CUT_SHAPE; else its longest edge is bisected, so that cells keep their shape.
+#: longest edge) is above CUT_SHAPE; else it is bisected. The edge bisected is, of those whose
+#: squared length is at least SPLIT_EDGE_RATIO of the longest's, the one its least-distance point
+#: leans on most (the longest in a degraded cell), so that cells keep their shape. A probe lies
+#: PROBE_INWARD of the way from the cell's least-distance point towards its centre.
 NNLS_ITERATIONS = 400
 #: The solver's columns whose gradient is at most NNLS_TOLERANCE (relative) do not enter it.
 NNLS_TOLERANCE = 1e-11
@@ -202,6 +205,8 @@ SAME_DIRECTION = 1e-12
 CUT_FRACTION = 0.1
 CUT_EDGE_RATIO = 0.25
 CUT_SHAPE = 1e-6
+SPLIT_EDGE_RATIO = 0.5
+PROBE_INWARD = 0.02
 
 #: Components of a unit direction below this are printed as 0 in the summary (rounding noise of
 #: the local descent); the JSON keeps them as they are.

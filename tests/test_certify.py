@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 from conftest import (
+    MESHES,
     box_on_floor,
     evaluate,
     floor_face,
@@ -317,3 +318,16 @@ def test_a_restricted_pool_and_mesh_keep_the_values_of_their_patterns():
 
 def geometry_unit(v):
     return v / np.linalg.norm(v, axis=1)[:, None]
+
+
+def test_a_bracket_whose_weakest_points_lie_on_faces_closes():
+    """The chamfered block from its mesh: the least-distance points of the weakest cells lie on
+    faces that neighbouring cells share, where z jumps. The probes sit inside their cells, so
+    they find the pattern that holds there and the bracket closes."""
+    require_extra("trimesh", "mesh")
+    from robustness_cli import contact_model, measure, scenario
+
+    sc = scenario.load(MESHES / "chamfered-block.yaml")
+    c = certify.certify(measure.evaluate(contact_model.build(sc), "paper", "fast"))
+    assert c.status == "closed" and c.gap <= certify.DEFAULT_GAP
+    assert c.lower <= 102.5 and c.upper >= 103.48

@@ -94,7 +94,7 @@ def test_the_compiled_facet_loop_gives_the_pools_values(name, overrides):
     np.testing.assert_array_equal(pool.most(points, cap, compiled=False), ref)
 
 
-@pytest.mark.parametrize("name, overrides", [("push-stationary.yaml", []), ("corner.yaml", [("friction", 0.5)]),
+@pytest.mark.parametrize("name, overrides", [("push-stationary.yaml", []), ("corner.yaml", [("friction", 0.7)]),
                                              ("tumbling.yaml", [("object.pose.angle_deg", 20)])])
 def test_the_compiled_cell_loops_pick_and_cut_as_numpy_does(name, overrides):
     """On a bracket's frontier: the patterns of the joint bounds and their gauges are identical,
@@ -176,7 +176,7 @@ def test_the_loops_split_over_threads_give_the_answers_of_one_piece(monkeypatch)
         monkeypatch.setattr(compiled, "_THREADS", threads)
         for a, c in zip(one, loops(), strict=True):
             np.testing.assert_array_equal(a, c)
-    sc = scenario.load(PAPER / "tumbling.yaml", [("object.pose.angle_deg", 8)])
+    sc = scenario.load(PAPER / "tumbling.yaml", [("object.pose.angle_deg", 12)])
     result = measure.evaluate(contact_model.build(sc), "paper", "fast")
     brackets = []
     for threads in (1, 2):

@@ -47,3 +47,47 @@ def test_the_joint_bound_is_safe_whatever_the_solver_returns(monkeypatch):
         mu = rng.uniform(0, 1, (2000, 6))
         mu /= (gauges[i] @ mu.T).min(axis=0)[:, None]  # scaled so that G mu >= 1
         assert np.linalg.norm(mu @ verts[i], axis=1).min() >= full[i] * (1 - 1e-9)
+
+
+def test_the_edge_split_is_a_long_one_under_the_least_distance_point():
+    """split_edges: the edge whose ends carry the least-distance point, among the edges at least
+    SPLIT_EDGE_RATIO of the longest (squared); the longest where the point is unknown or the cell
+    degraded, or where the point leans on no long edge."""
+    from robustness_cli import tolerances
+
+    dirs, cells = tiling.first_tiling()
+    pts = dirs[cells[:40]]
+    ia, ib = np.triu_indices(6, 1)
+    length = ((pts[:, ia] - pts[:, ib]) ** 2).sum(axis=2)
+    longest = np.argmax(length, axis=1)
+    rng = np.random.default_rng(5)
+    mu = rng.dirichlet(np.ones(6), len(pts))
+    x = np.einsum("nk,nkd->nd", mu, pts)
+    regular = np.ones(len(pts), dtype=bool)
+    edge = tiling.split_edges(pts, length, x, regular)
+    rows = np.arange(len(pts))
+    assert np.all(length[rows, edge] >= tolerances.SPLIT_EDGE_RATIO * length.max(axis=1))
+    lean = np.where(length >= tolerances.SPLIT_EDGE_RATIO * length.max(axis=1)[:, None], mu[:, ia] * mu[:, ib], -1)
+    np.testing.assert_array_equal(edge, np.argmax(lean, axis=1))
+    # a point at the midpoint of a long edge
+    for n in range(len(pts)):
+        e = int(np.flatnonzero((length[n] >= tolerances.SPLIT_EDGE_RATIO * length[n].max()))[-1])
+        x[n] = pts[n, ia[e]] + pts[n, ib[e]]
+        assert tiling.split_edges(pts[n:n + 1], length[n:n + 1], x[n:n + 1], regular[:1])[0] == e
+    x[::2] = np.nan
+    regular[1::4] = False
+    edge = tiling.split_edges(pts, length, x, regular)
+    fallback = ~regular | np.isnan(x).any(axis=1)
+    np.testing.assert_array_equal(edge[fallback], longest[fallback])
+    # a point at a vertex leans on no edge
+    x = pts[:, 0].copy()
+    np.testing.assert_array_equal(tiling.split_edges(pts, length, x, np.ones(len(pts), dtype=bool)), longest)
+
+
+def test_a_probe_lies_inside_its_cell():
+    dirs, cells = tiling.first_tiling()
+    pts = dirs[cells[7]]
+    x = pts[0] + pts[1]  # on an edge, shared with neighbouring cells
+    mu = np.linalg.solve(pts.T, tiling.probe_point(x, pts))
+    assert np.all(mu > 0)
+    np.testing.assert_allclose(tiling.probe_point(np.full(6, np.nan), pts), pts.sum(axis=0))

@@ -22,10 +22,11 @@ bound (b . u) / |A^T u| for the constraints A x >= b, whatever the solver return
 
 The branch and bound. The first tiling splits each of the 64 facets of the 6-D cross-polytope at
 its centre into 6 simplices: 384 cells whose vertices are exactly the 76 directions of eq. (35).
-The cells of least bound are split first, in batches, until (upper - lower) / upper <= gap: the
-longest edge is bisected, except where a facet of a promising pattern through the zero
-disturbance (b_f = 0, beyond which z_j = 0) crosses the cell: there the cell is cut along it, so
-that the pattern serves the part on its side. z_j at the vertices comes from the facets of D_j.
+The cells of least bound are split first, in batches, until (upper - lower) / upper <= gap: a
+long edge is bisected (the one under the cell's least-distance point, where its bound is
+loosest), except where a facet of a promising pattern through the zero disturbance (b_f = 0,
+beyond which z_j = 0) crosses the cell: there the cell is cut along it, so that the pattern
+serves the part on its side. z_j at the vertices comes from the facets of D_j.
 
 The upper bound comes from exact evaluations of z (the fast search of measure/) at the points
 where the joint bound is weakest and at the facets where single patterns are weakest, each
@@ -51,7 +52,7 @@ from ..shapes import geometry
 from . import compiled as compiled_loops
 from .exact import ExactValue
 from .pool import FacetPool, Frontier, Tiling, VertexMesh
-from .tiling import first_tiling, least_distance, longest_edges, min_norm_point, probe_point
+from .tiling import first_tiling, least_distance, longest_edges, min_norm_point, probe_point, split_edges
 
 INF = float("inf")
 DEFAULT_GAP = 0.01
@@ -372,7 +373,7 @@ class Bracket:
                     interval, quiet = min(2 * interval, MAX_PROBE_INTERVAL), 0
             known = len(mesh.verts)
             mesh.compiled = self.compiled
-            children = self._split(front.cells[sel], front.lower[sel])
+            children = self._split(front.cells[sel], front.lower[sel], front.x[sel])
             self._lowest_vertex(known)
             cl, cx, ca = self._bounds(children, np.concatenate([front.active[sel], front.active[sel]]), target)
             cl = np.maximum(np.concatenate([front.lower[sel], front.lower[sel]]), cl)  # inside the parent
@@ -447,23 +448,25 @@ class Bracket:
                                                                    self.compiled)
         return lower, x, active
 
-    def _split(self, chosen, lower):
-        """Two children per cell: its longest edge bisected, or the edge that a cliff of a
-        promising pattern crosses cut there (see _cliffs)."""
+    def _split(self, chosen, lower, x):
+        """Two children per cell: a long edge bisected (tiling.split_edges, from the cells'
+        least-distance points ``x``), or the edge that a cliff of a promising pattern crosses
+        cut there (see _cliffs)."""
         mesh = self.mesh
         k = len(chosen)
         pts = mesh.verts[chosen]
         ia, ib = np.triu_indices(6, 1)
         length = ((pts[:, ia] - pts[:, ib]) ** 2).sum(axis=2)
-        edge = np.argmax(length, axis=1)
+        longest = length.max(axis=1) ** 2.5
+        shape = np.divide(np.abs(np.linalg.det(pts)), longest, out=np.zeros(k), where=longest > 0)
+        regular = shape >= tolerances.CUT_SHAPE
+        edge = split_edges(pts, length, x, regular)
         if self.compiled:
             cut_edge, cut_frac = compiled_loops.cliff_cuts(pts, mesh.gauge, chosen, lower, length, self.pool)
         else:
             zc = mesh.gauge[chosen]
             cut_edge, cut_frac = self._cliffs(pts, np.where(np.isnan(zc), -INF, zc), lower, length)
-        longest = length.max(axis=1) ** 2.5
-        shape = np.divide(np.abs(np.linalg.det(pts)), longest, out=np.zeros(k), where=longest > 0)
-        cut_edge[shape < tolerances.CUT_SHAPE] = -1  # a degraded cell is bisected, which restores it
+        cut_edge[~regular] = -1  # a degraded cell's longest edge is bisected, which restores it
         edge = np.where(cut_edge >= 0, cut_edge, edge)
         a, b = ia[edge], ib[edge]
         rows = np.arange(k)

@@ -115,11 +115,35 @@ def longest_edges(verts, cells) -> np.ndarray:
     return out
 
 
+def split_edges(vertices, length, x, regular) -> np.ndarray:
+    """The edge of each cell to bisect, as an index into np.triu_indices(6, 1): of the edges whose
+    squared ``length`` (n, 15) is at least SPLIT_EDGE_RATIO of the longest's, the one its
+    least-distance point x = V mu (n, 6) leans on most (largest mu_a mu_b), since the joint bound
+    is loosest there; the longest edge where x is not known or the cell is not ``regular``
+    (its shape degraded)."""
+    edge = np.argmax(length, axis=1)
+    known = regular & np.all(np.isfinite(x), axis=1)
+    if not known.any():
+        return edge
+    mu = np.maximum(np.linalg.solve(vertices[known].transpose(0, 2, 1), x[known][:, :, None])[:, :, 0], 0.0)
+    ia, ib = np.triu_indices(6, 1)
+    lean = mu[:, ia] * mu[:, ib]
+    long_enough = length[known] >= tolerances.SPLIT_EDGE_RATIO * length[known].max(axis=1)[:, None]
+    lean = np.where(long_enough, lean, -1.0)
+    best = np.argmax(lean, axis=1)
+    edge[known] = np.where(lean[np.arange(len(best)), best] > 0, best, edge[known])
+    return edge
+
+
 def probe_point(x, vertices) -> np.ndarray:
-    """A probe point: a cell's least-distance point, or its centre when there is none."""
+    """A probe point: a cell's least-distance point moved PROBE_INWARD of the way towards its
+    centre (the point often lies on a face, which a neighbouring cell shares: the probe is this
+    cell's own), or its centre when there is none."""
+    centre = vertices.sum(axis=0)
     if np.all(np.isfinite(x)) and np.linalg.norm(x) > 0:
-        return x
-    return vertices.sum(axis=0)
+        w = tolerances.PROBE_INWARD
+        return (1.0 - w) * x / np.linalg.norm(x) + w * centre / np.linalg.norm(centre)
+    return centre
 
 
 def nonnegative_least_squares(e, t, guess=None, compiled: bool = False) -> np.ndarray:
