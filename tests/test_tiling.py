@@ -71,7 +71,7 @@ def test_the_edge_split_is_a_long_one_under_the_least_distance_point():
     np.testing.assert_array_equal(edge, np.argmax(lean, axis=1))
     # a point at the midpoint of a long edge
     for n in range(len(pts)):
-        e = int(np.flatnonzero((length[n] >= tolerances.SPLIT_EDGE_RATIO * length[n].max()))[-1])
+        e = int(np.flatnonzero(length[n] >= tolerances.SPLIT_EDGE_RATIO * length[n].max())[-1])
         x[n] = pts[n, ia[e]] + pts[n, ib[e]]
         assert tiling.split_edges(pts[n:n + 1], length[n:n + 1], x[n:n + 1], regular[:1])[0] == e
     x[::2] = np.nan
