@@ -306,8 +306,7 @@ class Bracket:
         if seeded is not None:
             cells = seeded  # (its patterns are the pool's start)
         else:
-            # the critical direction capped at its own value, for its pattern
-            self.exact_all(([res.critical_vector] if res.critical_direction is not None else []) + list(dirs))
+            self.exact_all(self._critical() + list(dirs))
         if not self.pool.ids:
             reasons = sorted(set(self.pool.rejected.values()))
             return self._finish(None, "not-certifiable",
@@ -405,9 +404,14 @@ class Bracket:
         self.cells_seen = len(cells)  # (the compiled loops from the start)
         self.pool, where = pool.restricted(self.model, keep, [index[patterns[pool.ids[c]]] for c in keep])
         self.mesh = mesh.restricted(self.pool, keep, where)
-        self.exact_all(([self.result.critical_vector] if self.result.critical_direction is not None else [])
-                       + ([upper_l] if upper_l is not None else []))
+        self.exact_all(self._critical() + ([upper_l] if upper_l is not None else []))
         return cells
+
+    def _critical(self) -> list:
+        """The result's critical direction, where it has one: evaluated capped at its own value,
+        for its pattern."""
+        res = self.result
+        return [res.critical_vector] if res.critical_direction is not None else []
 
     def _lowest_vertex(self, start: int) -> None:
         """Evaluate z exactly at the new vertex (from ``start`` on) where the pool's patterns are
