@@ -111,6 +111,29 @@ def test_an_admitted_least_friction_point_attains_z():
     assert admitted >= 10
 
 
+def test_a_split_puts_the_part_that_admits_the_relaxed_point_last():
+    """The branch and bound pops the last part first (ties in the heap: last pushed, first
+    popped), so the part whose code holds at the relaxation's point at the split contact comes
+    last: the dive follows the relaxed solution."""
+    m = model_of(load_paper("corner", [("friction", 0.8)]))
+    ps = measure.PatternSearch(m)
+    everything = np.arange(len(ps.patterns))
+    split = 0
+    for i in range(0, 76, 3):
+        search = search_module.DirectionSearch(ps, i, np.inf)
+        sol = search._relax(everything, capped=False)
+        if sol.x is None:
+            continue
+        parts = search._split(everything, sol.x)
+        assert sorted(np.concatenate(parts).tolist()) == everything.tolist()
+        holds = ps.admission.holds(ps.lp.friction(sol.x))  # (patterns, contacts)
+        contact = next(k for k in range(m.size) if len(set(ps.codes[parts[0], k]) | set(ps.codes[parts[-1], k])) > 1)
+        admitting = [bool(holds[part[0], contact]) for part in parts]
+        assert admitting == sorted(admitting)  # those that admit it last
+        split += any(admitting)
+    assert split >= 5
+
+
 class DenseCertificates:
     """The certificates' bookkeeping done plainly: a (certificates, patterns) table of booleans
     restacked per certificate, bounds as the minimum over it (the reference for certificates.py)."""

@@ -99,6 +99,9 @@ def _cells_of(rows, value) -> list:
     values are kept as they are)."""
     out = []
     for r in rows:
+        if not r.cells:
+            out.append(r)
+            continue
         cells = {}
         changed = False
         for k, c in r.cells.items():

@@ -158,7 +158,9 @@ class DirectionSearch:
     code, or the hull of several), so its LP value bounds all of them. zeta is capped at Z: the
     search stops as soon as one pattern reaches Z (the direction cannot lower the minimum);
     otherwise it returns the exact max. Groups are split on the contact whose codes the relaxed
-    solution violates most. The values it finds along a direction of the set are recorded in
+    solution violates most; among groups of equal bound the last pushed is popped first, and the
+    part whose code holds at the relaxed solution is pushed last, so that the search dives along
+    the relaxation (most bounds are +inf where the cap is reached). The values it finds along a direction of the set are recorded in
     the PatternSearch's cells.
     """
 
@@ -249,15 +251,19 @@ class DirectionSearch:
         present = np.bitwise_or.reduce(self.ps.code_bits[group][:, eligible], axis=0)
         kinds = _bit_counts(present)  # how many codes each eligible contact has in the group
         differ = eligible[kinds > 1]
+        holds = None
         if x is not None:
-            phi = self.ps.lp.friction(x)
-            score = (~self.ps.admission.holds(phi, group)).sum(axis=0)[differ]
+            holds = self.ps.admission.code_holds(self.ps.lp.friction(x))  # (contacts, codes)
+            score = (~holds.ravel()[self.ps.admission.flat[group]]).sum(axis=0)[differ]
         else:
             score = kinds[kinds > 1]
         k = int(differ[np.argmax(score)])  # the first of the highest
         column = self.ps.codes[group, k]
         codes, first = np.unique(column, return_index=True)
-        return [group[column == c] for c in codes[np.argsort(first)]]  # in order of appearance
+        codes = codes[np.argsort(first)]  # in order of appearance
+        if holds is not None:  # the codes x meets at contact k last: popped first
+            codes = codes[np.argsort(holds[k, codes], kind="stable")]
+        return [group[column == c] for c in codes]
 
     def _may_reach(self) -> np.ndarray:
         """Which patterns are unsolved and not bounded below Z by the certificates."""
@@ -316,7 +322,7 @@ class DirectionSearch:
         if self.first_tries.reached_by is not None:
             return DirectionValue(self.best, self.best_j, self.best_x, True, self.upper)
         heap = [(-INF, 0, np.arange(len(self.ps.patterns)))]
-        pushed = itertools.count(1)  # ties in the heap: first pushed, first popped
+        pushed = itertools.count(1)  # ties in the heap: last pushed, first popped
         root = True
         while heap and not self._done():
             neg, _, group = heapq.heappop(heap)
@@ -354,5 +360,5 @@ class DirectionSearch:
                     self._record(j, Cell(v, capped, "relaxation"))
                 else:
                     for part in self._split(group, x):
-                        heapq.heappush(heap, (-bound, next(pushed), part))
+                        heapq.heappush(heap, (-bound, -next(pushed), part))
         return DirectionValue(self.best, self.best_j, self.best_x, self._done(), self.upper)
