@@ -160,8 +160,8 @@ class DirectionSearch:
     otherwise it returns the exact max. Groups are split on the contact whose codes the relaxed
     solution violates most; among groups of equal bound the last pushed is popped first, and the
     part whose code holds at the relaxed solution is pushed last, so that the search dives along
-    the relaxation (most bounds are +inf where the cap is reached). The values it finds along a direction of the set are recorded in
-    the PatternSearch's cells.
+    the relaxation (most bounds are +inf where the cap is reached). The values it finds along a
+    direction of the set are recorded in the PatternSearch's cells.
     """
 
     def __init__(self, ps: PatternSearch, direction, cap: float):
