@@ -31,10 +31,11 @@ def evaluate(scenario: Scenario, method: str | None = None, search: str | None =
 
 
 def certify_minimum(result: measure.Result, gap: float = 0.01, budget: int = 20_000_000,
-                    max_seconds: float | None = None, memory: float = 2048):
+                    max_seconds: float | None = None, memory: float = 2048, symmetry: bool = True):
     """The minimum over every unit direction of the measure ``result`` was computed with, between
     a proven lower and an attained upper bound (certify.Certified); ``result`` is unchanged.
-    ``memory`` (MB) bounds the bracket's tables: reaching it stops with status ``budget``."""
+    ``memory`` (MB) bounds the bracket's tables: reaching it stops with status ``budget``.
+    ``symmetry``: tile only the part of the sphere that the scene's symmetries need."""
     from .minimum import certify
 
-    return certify.certify(result, gap, budget, max_seconds, memory)
+    return certify.certify(result, gap, budget, max_seconds, memory, symmetry=symmetry)

@@ -254,6 +254,7 @@ def certified_json(c) -> dict:
         "seconds": round(c.seconds, 6),
         "memory_budget": c.memory,
         "peak_memory": round(c.peak_memory, 3),
+        "symmetries": list(c.symmetries),
     }
 
 
@@ -274,6 +275,9 @@ def certified_summary(c) -> str:
     if c.upper is not None:
         lines.append(f"              {c.cells} cells, the facets of {c.patterns} "
                      f"pattern{'s' if c.patterns != 1 else ''}, {c.lp_solves} LP solves, {c.seconds:.2f} s")
+        if c.symmetries:
+            lines.append(f"              1/{len(c.symmetries) + 1} of the sphere tiled, by the scene's "
+                         f"symmetries: {', '.join(c.symmetries)}")
     if c.note:
         lines.append(f"              {c.note}")
     return "\n".join(lines) + "\n"

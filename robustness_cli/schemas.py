@@ -133,6 +133,8 @@ CERTIFIED = obj({
     "seconds": Key(NUMBER),
     "memory_budget": Key(NUMBER, about="--certify-memory, in MB"),
     "peak_memory": Key(NUMBER, about="MB the bracket's tables took at most"),
+    "symmetries": Key({"type": "array", "items": TEXT},
+                      about="the scene's symmetries the tiling used ('mirror x', 'half-turn about z', ...)"),
 }, "--certify: the minimum over every direction, between a proven lower and an attained upper bound")
 
 MODEL_CHECK = obj({

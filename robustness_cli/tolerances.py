@@ -207,6 +207,10 @@ CUT_EDGE_RATIO = 0.25
 CUT_SHAPE = 1e-6
 SPLIT_EDGE_RATIO = 0.5
 PROBE_INWARD = 0.02
+#: A sign change of the object frame is a symmetry of the scene (minimum/symmetry.py) when it maps
+#: each contact's lever arm (relative to the largest, or 1), unit vectors and joint directions,
+#: and the known wrench, onto the image's within SYMMETRY.
+SYMMETRY = 1e-9
 
 #: Components of a unit direction below this are printed as 0 in the summary (rounding noise of
 #: the local descent); the JSON keeps them as they are.

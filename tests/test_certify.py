@@ -194,7 +194,8 @@ def test_json_and_summary():
     c = doc["certified"]
     assert doc["robustness"] == pytest.approx(0.882, abs=1e-3)  # the paper's measure is unchanged
     assert c["status"] == "closed" and c["lower"] <= c["upper"] < doc["robustness"]
-    assert len(c["direction"]) == 6 and len(c["disturbance"]) == 6 and c["cells"] >= 384
+    assert len(c["direction"]) == 6 and len(c["disturbance"]) == 6
+    assert c["symmetries"] == ["mirror y"] and c["cells"] >= 384 / 2  # the half of the first tiling with l_2 >= 0
     assert c["pattern_words"].startswith("virtual sliding") and c["gap"] <= 0.01
     assert "certified" in res.stderr and "<= z* <=" in res.stderr
 

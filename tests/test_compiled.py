@@ -60,7 +60,7 @@ def test_the_compiled_joint_bounds_are_the_numpy_ones():
 def _bracket(name, overrides, cells):
     sc = scenario.load(PAPER / name, overrides)
     result = measure.evaluate(contact_model.build(sc), "paper", "fast")
-    b = certify.Bracket(result, certify.DEFAULT_GAP, cells, None, certify.DEFAULT_MEMORY)
+    b = certify.Bracket(result, certify.DEFAULT_GAP, cells, None, certify.DEFAULT_MEMORY, symmetry=False)
     b.run()
     return b
 

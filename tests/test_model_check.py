@@ -309,7 +309,7 @@ def test_the_non_penetration_bracket_starts_from_the_papers_tiling():
     res = paper_result("corner", None, None, (("friction", 1.5),))
     paper = certify.certify(res, keep_tiling=True)
     leaves = len(paper.tiling)
-    assert leaves > 384 and paper.status == "closed"
+    assert paper.symmetries == ("mirror y",) and leaves > 384 / 2 and paper.status == "closed"  # (half tiled)
     np_res = measure.evaluate(dataclasses.replace(res.model, non_penetration=True))
     seeded = certify.certify(np_res, seed=paper.tiling)
     assert len(paper.tiling) == 0 and paper.tiling.take() is None

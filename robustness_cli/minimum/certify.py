@@ -26,7 +26,9 @@ The cells of least bound are split first, in batches, until (upper - lower) / up
 long edge is bisected (the one under the cell's least-distance point, where its bound is
 loosest), except where a facet of a promising pattern through the zero disturbance (b_f = 0,
 beyond which z_j = 0) crosses the cell: there the cell is cut along it, so that the pattern
-serves the part on its side. z_j at the vertices comes from the facets of D_j.
+serves the part on its side. z_j at the vertices comes from the facets of D_j. A scene with
+sign-change symmetries (symmetry.py) has only the first cells of the orthants that meet every
+orbit tiled.
 
 The upper bound comes from exact evaluations of z (the fast search of measure/) at the points
 where the joint bound is weakest and at the facets where single patterns are weakest, each
@@ -50,9 +52,10 @@ from .. import limits, tolerances
 from ..errors import InputError
 from ..shapes import geometry
 from . import compiled as compiled_loops
+from . import symmetry
 from .exact import ExactValue
 from .pool import FacetPool, Frontier, Tiling, VertexMesh
-from .tiling import first_tiling, least_distance, longest_edges, min_norm_point, probe_point, split_edges
+from .tiling import first_tiling, joint_rows, least_distance, longest_edges, min_norm_point, probe_point, split_edges
 
 INF = float("inf")
 DEFAULT_GAP = 0.01
@@ -93,6 +96,7 @@ class Certified:
     peak_memory: float = 0.0  # MB its tables took at most
     trace: tuple = field(default=(), repr=False)  # (seconds, cells, lower, upper) as it went
     tiling: object = field(default=None, repr=False, compare=False)  # pool.Tiling where it ended (keep_tiling)
+    symmetries: tuple = ()  # the scene's symmetries the tiling used (symmetry.name): it tiled 1 / 2^k of the sphere
 
     def gap_at(self, seconds: float) -> float | None:
         """The gap reached within ``seconds`` of the start (None before the first bound)."""
@@ -118,7 +122,7 @@ def check_options(gap=DEFAULT_GAP, budget=DEFAULT_BUDGET, memory=DEFAULT_MEMORY)
 
 def certify(result, gap: float = DEFAULT_GAP, budget: int = DEFAULT_BUDGET,
             max_seconds: float | None = None, memory: float = DEFAULT_MEMORY, seed=None,
-            keep_tiling: bool = False) -> Certified:
+            keep_tiling: bool = False, symmetry: bool = True) -> Certified:
     """Bracket the minimum over every direction of the measure ``result`` was computed with.
 
     ``budget`` bounds the cells examined (deterministic); ``max_seconds`` optionally bounds the
@@ -129,9 +133,10 @@ def certify(result, gap: float = DEFAULT_GAP, budget: int = DEFAULT_BUDGET,
     ``keep_tiling`` keeps where the bracket ended (``Certified.tiling``, pool.Tiling); ``seed``, such
     a tiling of a model whose patterns include every pattern of this one, is where this bracket
     starts (any tiling of the sphere is a start: its cells' values of the shared patterns are
-    kept)."""
+    kept). With ``symmetry`` the tiling covers only the part of the sphere that meets every orbit
+    of the scene's symmetries (symmetry.py), where it has some."""
     check_options(gap, budget, memory)
-    return Bracket(result, gap, budget, max_seconds, memory, seed, keep_tiling).run()
+    return Bracket(result, gap, budget, max_seconds, memory, seed, keep_tiling, symmetry).run()
 
 
 @dataclass(frozen=True)
@@ -148,7 +153,7 @@ class Attained:
 def upper_bound(result, evaluations: int, starts: int = 3) -> Attained:
     """The upper side alone: from the ``starts`` lowest directions of ``result``, local descents
     on the facets of the patterns met, at most ``evaluations`` exact evaluations of z."""
-    b = Bracket(result, DEFAULT_GAP, 1, None, DEFAULT_MEMORY)
+    b = Bracket(result, DEFAULT_GAP, 1, None, DEFAULT_MEMORY, symmetry=False)  # (no tiling)
     b.start()
     b.limit = evaluations
     dirs = np.asarray(result.model.directions, dtype=float)
@@ -174,9 +179,10 @@ def upper_bound(result, evaluations: int, starts: int = 3) -> Attained:
 class Bracket:
     """One run of the branch and bound for one result."""
 
-    def __init__(self, result, gap, budget, max_seconds, memory, seed=None, keep_tiling=False):
+    def __init__(self, result, gap, budget, max_seconds, memory, seed=None, keep_tiling=False, symmetry=True):
         self.t0 = time.perf_counter()
-        self.seed, self.keep_tiling = seed, keep_tiling
+        self.seed, self.keep_tiling, self.use_symmetry = seed, keep_tiling, symmetry
+        self.symmetries, self.half_spaces = [], ()  # the scene's, and the coordinates l_k >= 0 tiled (start)
         self.result, self.si = result, result.model
         self.model = result.model.dimensionless()  # every LP and facet in the scene's own units
         self.unit = self.model.units.value / self.si.units.value  # their values times unit: the result's units
@@ -195,6 +201,10 @@ class Bracket:
         res = self.result
         self.z = ExactValue(self.model, res.method)
         self.pool = FacetPool(self.model)
+        if self.use_symmetry:  # the pool closed under the symmetries, the tiling over the part they leave
+            self.symmetries = symmetry.confirmed(symmetry.symmetries(self.model), res, self.z.patterns)
+            self.half_spaces = symmetry.half_spaces([symmetry.in_l(s) for s in self.symmetries])
+            self.pool.images = symmetry.pattern_images(self.symmetries, self.z.patterns)
         if res.method != "paper":
             self.pool.add("relaxed", self.z.pattern("relaxed"))
         if res.critical_direction is not None and math.isfinite(res.minimax):  # attained there
@@ -302,11 +312,12 @@ class Bracket:
             self.upper = 0.0
             return self._finish(0.0, "closed", "the value is 0 and an equilibrium exists: no direction is lower")
         dirs, cells = first_tiling()
+        cells = symmetry.cells_in(dirs, cells, self.half_spaces)
         seeded = self._seeded() if self.seed is not None else None
         if seeded is not None:
             cells = seeded  # (its patterns are the pool's start)
         else:
-            self.exact_all(self._critical() + list(dirs))
+            self.exact_all(self._critical() + list(dirs[np.unique(cells)]))
         if not self.pool.ids:
             reasons = sorted(set(self.pool.rejected.values()))
             return self._finish(None, "not-certifiable",
@@ -392,7 +403,10 @@ class Bracket:
     def _seeded(self):
         """The seed's cells, its pool and mesh kept for the patterns of this model (the others
         leave), and the exact values where this result's and the seed's upper bounds lie; None
-        when the seed was taken already or none of its patterns is one of this model's."""
+        when the seed was taken already, tiles another part of the sphere, or none of its patterns
+        is one of this model's."""
+        if self.seed.half_spaces != self.half_spaces:
+            return None
         taken = self.seed.take()
         if taken is None:
             return None
@@ -403,6 +417,7 @@ class Bracket:
             return None
         self.cells_seen = len(cells)  # (the compiled loops from the start)
         self.pool, where = pool.restricted(self.model, keep, [index[patterns[pool.ids[c]]] for c in keep])
+        self.pool.images = symmetry.pattern_images(self.symmetries, self.z.patterns)
         self.mesh = mesh.restricted(self.pool, keep, where)
         self.exact_all(self._critical() + ([upper_l] if upper_l is not None else []))
         return cells
@@ -563,30 +578,13 @@ class Bracket:
         if hasattr(self, "pool"):
             self._footprint()
             if self.keep_tiling and self.front is not None:
-                tiling = Tiling(list(z.patterns or ()), self.pool, self.mesh, self.front.leaves(), self.upper_l)
+                tiling = Tiling(list(z.patterns or ()), self.pool, self.mesh, self.front.leaves(), self.upper_l,
+                                self.half_spaces)
         return Certified(lower, upper, gap, self.upper_l, dist, self.words() if z else None,
                          self.cells_seen, z.lp_solves if z else 0, time.perf_counter() - self.t0, status, note,
                          self.gap, self.budget, len(self.pool.ids) if hasattr(self, "pool") else 0,
-                         self.memory, self.peak / (1 << 20), trace, tiling)
-
-
-def joint_rows(gauge, cells):
-    """The patterns of each cell's joint bound and their gauges: of the patterns positive at all
-    six vertices, the best at each vertex and the best in the worst case. ``gauge`` (V, P) holds
-    z_j at the vertices (NaN: not computed, taken as not positive). Returns g (n, 7, 6) with
-    g_jk = 1/z_j(v_k) (0 where unbounded), whether each cell has such a pattern, and whether
-    one of them is unbounded at every vertex (it resists everything there)."""
-    zc = gauge[cells]  # (n, 6, P)
-    zc = np.where(np.isnan(zc), -INF, zc)
-    usable = np.all(zc > 0.0, axis=1)
-    some = usable.any(axis=1)
-    score = np.where(usable[:, None, :], zc, -INF)
-    pick = np.concatenate([np.argmax(score, axis=2),
-                           np.argmax(np.where(usable, zc.min(axis=1), -INF), axis=1)[:, None]], axis=1)
-    zp = np.take_along_axis(zc, pick[:, None, :], axis=2)  # (n, 6, 7)
-    with np.errstate(divide="ignore"):
-        g = np.where(np.isinf(zp), 0.0, 1.0 / zp).transpose(0, 2, 1)  # (n, 7, 6)
-    return g, some, some & np.any(np.all(g == 0.0, axis=2), axis=1)
+                         self.memory, self.peak / (1 << 20), trace, tiling,
+                         tuple(symmetry.name(s) for s in self.symmetries))
 
 
 def relative_gap(lower, upper) -> float:

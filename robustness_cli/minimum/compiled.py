@@ -2,7 +2,7 @@
 
 - ``nnls``: the steps of nnls.batched, one problem after another;
 - ``least_distance``: tiling.least_distance, one cell after another;
-- ``joint_rows``: the patterns of each cell's joint bound (certify.joint_rows);
+- ``joint_rows``: the patterns of each cell's joint bound (tiling.joint_rows);
 - ``cliff_cuts``: where each cell is cut along a cliff (Bracket._cliffs);
 - ``limited``: z_j and its limiting facet at (direction, pattern) pairs, as FacetPool.limited;
 - ``most``: the largest z_j over the pool's patterns at directions, up to a cap.
@@ -150,7 +150,7 @@ def least_distance(vertices, gauges, guess, target):
 
 
 def joint_rows(gauge, cells):
-    """certify.joint_rows(gauge, cells), one cell after another in the compiled loop."""
+    """tiling.joint_rows(gauge, cells), one cell after another in the compiled loop."""
     gauge, cells, loop = np.ascontiguousarray(gauge, dtype=float), np.ascontiguousarray(cells, dtype=np.int64), \
         _need("joint_rows")
     return _rows(lambda s: loop(gauge, cells[s]), len(cells))

@@ -11,7 +11,7 @@ import numpy as np
 from .. import tolerances
 from ..contact_model import ContactModel
 from . import compiled as compiled_loops
-from .resisted import inverse_offsets, resisted_set, values
+from .resisted import ResistedSet, inverse_offsets, resisted_set, values
 
 INF = float("inf")
 CHUNK_BYTES = 16 << 20  # products of directions and facets are formed this many bytes at a time
@@ -33,6 +33,9 @@ class FacetPool:
         self.cliff_owner = np.zeros(0, dtype=np.int64)
         self.rejected: dict = {}  # pattern key -> why it cannot enter
         self._table = None  # (facets, facet_table()) once asked for
+        # key -> [(the key of its image under a symmetry of the scene, the symmetry's signs in l)]:
+        # the images enter with it, their facets the pattern's with u_f turned (symmetry.py)
+        self.images = lambda key: ()
 
     def add(self, key, pattern) -> bool:
         """Enter a pattern; False when it is already in, or cannot enter (see ``rejected``)."""
@@ -53,6 +56,13 @@ class FacetPool:
             self._enter(key, rs)
 
     def _enter(self, key, rs) -> bool:
+        entered = self._enter_one(key, rs)
+        for image, signs in self.images(key):
+            if image not in self.ids and image not in self.rejected:
+                self._enter_one(image, None if rs is None else ResistedSet(rs.normals * signs, rs.offsets))
+        return entered
+
+    def _enter_one(self, key, rs) -> bool:
         if rs is None:
             self.rejected[key] = "its wrenches do not span every direction"
             return False
@@ -434,8 +444,9 @@ class Tiling:
     patterns are among these (the non-penetration model of model_check.py: certify's ``seed``),
     which takes its tables (:meth:`take`), so that they are not held twice."""
 
-    def __init__(self, patterns: list, pool: FacetPool, mesh: VertexMesh, cells, upper_l):
+    def __init__(self, patterns: list, pool: FacetPool, mesh: VertexMesh, cells, upper_l, half_spaces=()):
         self._parts = (patterns, pool, mesh, np.asarray(cells), upper_l)
+        self.half_spaces = tuple(half_spaces)  # the part of the sphere its cells tile (symmetry.py)
 
     def __len__(self) -> int:
         """Its cells (0 once taken)."""

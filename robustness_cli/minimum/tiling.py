@@ -165,3 +165,22 @@ def min_norm_point(points) -> np.ndarray:
     lam = nonnegative_least_squares(e[None], target[None])[0]
     total = lam.sum()
     return lam @ points / total if total > 0 else points[0]
+
+
+def joint_rows(gauge, cells):
+    """The patterns of each cell's joint bound and their gauges: of the patterns positive at all
+    six vertices, the best at each vertex and the best in the worst case. ``gauge`` (V, P) holds
+    z_j at the vertices (NaN: not computed, taken as not positive). Returns g (n, 7, 6) with
+    g_jk = 1/z_j(v_k) (0 where unbounded), whether each cell has such a pattern, and whether
+    one of them is unbounded at every vertex (it resists everything there)."""
+    zc = gauge[cells]  # (n, 6, P)
+    zc = np.where(np.isnan(zc), -INF, zc)
+    usable = np.all(zc > 0.0, axis=1)
+    some = usable.any(axis=1)
+    score = np.where(usable[:, None, :], zc, -INF)
+    pick = np.concatenate([np.argmax(score, axis=2),
+                           np.argmax(np.where(usable, zc.min(axis=1), -INF), axis=1)[:, None]], axis=1)
+    zp = np.take_along_axis(zc, pick[:, None, :], axis=2)  # (n, 6, 7)
+    with np.errstate(divide="ignore"):
+        g = np.where(np.isinf(zp), 0.0, 1.0 / zp).transpose(0, 2, 1)  # (n, 7, 6)
+    return g, some, some & np.any(np.all(g == 0.0, axis=2), axis=1)
