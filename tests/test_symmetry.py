@@ -111,6 +111,13 @@ def test_a_symmetry_the_values_contradict_is_not_used():
     values[i], values[k] = 3.0, 4.0
     broken = dataclasses.replace(res, direction_values=values, direction_exact=exact)
     assert [symmetry.name(s) for s in symmetry.confirmed(found, broken)] == ["mirror y"]
+    # a list of patterns that the symmetries do not map onto itself (one left out): none is used
+    from robustness_cli.measure import PatternSearch
+
+    patterns = PatternSearch(res.model).patterns
+    assert len(symmetry.confirmed(found, res, patterns)) == 3
+    moved = [p for p in patterns if found[0].image(p) != p]
+    assert moved and symmetry.confirmed(found[:1], res, [p for p in patterns if p != moved[0]]) == []
 
 
 def test_each_symmetry_maps_the_directions_onto_themselves():

@@ -41,14 +41,21 @@ class Symmetry:
 
     def image(self, pattern) -> tuple:
         """The pattern the symmetry maps ``pattern`` (codes per contact) onto."""
-        out = np.empty(len(pattern), dtype=np.int64)
-        out[self.contacts] = self.codes[np.arange(len(pattern)), np.asarray(pattern, dtype=np.int64) + 1]
-        return tuple(int(c) for c in out)
+        return tuple(int(c) for c in self.images(np.asarray(pattern, dtype=np.int64)[None])[0])
+
+    def images(self, codes) -> np.ndarray:
+        """The images of the patterns that are the rows of ``codes`` (P, M)."""
+        codes = np.asarray(codes, dtype=np.int64)
+        out = np.empty_like(codes)
+        out[:, self.contacts] = self.codes[np.arange(codes.shape[1])[None, :], codes + 1]
+        return out
 
 
 def symmetries(model: ContactModel) -> list[Symmetry]:
     """The sign changes other than the identity that are symmetries of the model: mirrors first,
     then half-turns, then the point reflection."""
+    if not model.size:
+        return []
     signs = sorted((s for s in itertools.product((1, -1), repeat=3) if s != (1, 1, 1)),
                    key=lambda s: (s.count(-1), [k for k in range(3) if s[k] < 0]))
     found = (_maps_onto_itself(model, np.array(s, dtype=float)) for s in signs)
@@ -63,17 +70,24 @@ def confirmed(found, result, patterns=None) -> list[Symmetry]:
     dirs = np.asarray(result.model.directions, dtype=float)
     values, exact = np.asarray(result.direction_values, dtype=float), np.asarray(result.direction_exact, dtype=bool)
     unit = result.value_unit
-    listed = None if patterns is None else set(patterns)
+    codes = None if patterns is None else np.array(patterns, dtype=np.int64).reshape(len(patterns), -1)
+    listed = None if codes is None else set(_rows(codes))
     kept = []
     for s in found:
-        if listed is not None and any(s.image(p) not in listed for p in patterns):
-            continue
+        if listed is not None and not listed.issuperset(_rows(s.images(codes))):
+            continue  # (the images are as many as the patterns: a symmetry is one to one)
         image = dirs * in_l(s)[None, :]
         match = np.abs(image[:, None, :] - dirs[None, :, :]).max(axis=2) <= tolerances.SYMMETRY
         if all(values_equal(float(values[i]), float(values[k]), unit)
                for i, k in zip(*np.nonzero(match), strict=True) if exact[i] and exact[k]):
             kept.append(s)
     return kept
+
+
+def _rows(codes) -> list:
+    """The rows of a (P, M) array of pattern codes as bytes, to compare as sets."""
+    small = np.ascontiguousarray(codes, dtype=np.int8)
+    return small.view(np.dtype((np.void, small.shape[1]))).ravel().tolist() if small.shape[1] else [b""] * len(small)
 
 
 def pattern_images(found, patterns):
