@@ -111,6 +111,8 @@ def test_a_symmetry_the_values_contradict_is_not_used():
     values[i], values[k] = 3.0, 4.0
     broken = dataclasses.replace(res, direction_values=values, direction_exact=exact)
     assert [symmetry.name(s) for s in symmetry.confirmed(found, broken)] == ["mirror y"]
+    # mirrors in x and y without the half-turn about z, their product: a group of one of them
+    assert [symmetry.name(s) for s in symmetry.confirmed(found[:2], res)] == ["mirror x"]
     # a list of patterns that the symmetries do not map onto itself (one left out): none is used
     from robustness_cli.measure import PatternSearch
 

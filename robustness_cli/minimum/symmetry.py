@@ -81,7 +81,14 @@ def confirmed(found, result, patterns=None) -> list[Symmetry]:
         if all(values_equal(float(values[i]), float(values[k]), unit)
                for i, k in zip(*np.nonzero(match), strict=True) if exact[i] and exact[k]):
             kept.append(s)
-    return kept
+    # a group: each symmetry in turn, with its products with those taken, where all of them were kept
+    signs = {tuple(s.signs) for s in kept} | {(1.0, 1.0, 1.0)}
+    group = {(1.0, 1.0, 1.0)}
+    for s in kept:
+        grown = group | {tuple(s.signs * np.array(g)) for g in group}
+        if grown <= signs:
+            group = grown
+    return [s for s in kept if tuple(s.signs) in group]
 
 
 def _rows(codes) -> list:
