@@ -8,7 +8,7 @@ import itertools
 
 import numpy as np
 import pytest
-from conftest import box_on_floor, load_paper, model_of, paper_result, scenario, shared
+from conftest import box_on_floor, floor_face, load_paper, model_of, paper_result, scenario, shared
 
 from robustness_cli import output
 from robustness_cli.minimum import certify, symmetry
@@ -176,3 +176,43 @@ def test_the_pool_takes_the_images_of_each_pattern_with_it():
     for s in b.symmetries:
         image = b.pool.ids.index(b.z.patterns.index(s.image(b.z.patterns[0])))
         np.testing.assert_allclose(b.pool.values(ls * symmetry.in_l(s))[:, image], z[:, 0], rtol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_random_scenes_made_symmetric_have_the_symmetry_and_its_lps(seed):
+    """Random contacts on a box together with their images under a random sign change (fingers in
+    force mode among them): the sign change is found, and each pattern's LP (34) along d equals
+    its image's along T d."""
+    from robustness_cli.measure import PatternSearch, force_lp
+
+    rng = np.random.default_rng(seed)
+    s = np.array([(-1, 1, 1), (1, -1, 1), (-1, -1, 1)][seed], dtype=float)
+    contacts = []
+    for k in range(3):
+        ax, side = int(rng.integers(3)), float(rng.choice([-0.5, 0.5]))
+        p = rng.uniform(-0.4, 0.4, 3)
+        p[ax] = side
+        n = np.zeros(3)
+        n[ax] = -np.sign(side)
+        extra = {"touches": "finger", "mode": "force", "normal_force": 3.0} if k == 2 else {}
+        for q, m in ((p, n), (s * p, s * n)):
+            contacts.append({"name": f"c{len(contacts)}", "position": q.tolist(), "normal": m.tolist(), **extra})
+    # on the floor (its face maps onto itself; gravity along -z: each s keeps z)
+    model = model_of(scenario(box_on_floor([floor_face()] + contacts)))
+    found = {tuple(f.signs): f for f in symmetry.symmetries(model)}
+    assert tuple(s) in found
+    sym = found[tuple(s)]
+    patterns = PatternSearch(model).patterns
+    assert set(patterns) == {sym.image(p) for p in patterns}
+    lp = force_lp(model)
+    finite = 0
+    for p in [patterns[k] for k in rng.choice(len(patterns), min(15, len(patterns)), replace=False)]:
+        d = rng.normal(size=6)
+        lp.set_pattern(p)
+        lp.set_direction(d)
+        here = lp.solve("pattern").value
+        lp.set_pattern(sym.image(p))
+        lp.set_direction(symmetry.in_l(s) * d)
+        assert lp.solve("image").value == pytest.approx(here, rel=1e-7, abs=1e-9)
+        finite += np.isfinite(here)
+    assert finite >= 3
