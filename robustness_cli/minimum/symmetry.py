@@ -1,4 +1,4 @@
-"""The scene's mirror symmetries, and the part of the sphere of directions a bracket must tile.
+"""The scene's sign-change symmetries (mirrors, half-turns), and the part of the sphere a bracket must tile.
 
 A sign change S = diag(s), s in {-1, 1}^3, of the object frame through the centre of mass (a
 mirror, a half-turn about an axis, or the point reflection) is a symmetry of a contact model when
