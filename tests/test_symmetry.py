@@ -216,3 +216,17 @@ def test_random_scenes_made_symmetric_have_the_symmetry_and_its_lps(seed):
         assert lp.solve("image").value == pytest.approx(here, rel=1e-7, abs=1e-9)
         finite += np.isfinite(here)
     assert finite >= 3
+
+
+def test_distinct_images_keep_one_direction_of_each_orbit_in_the_part():
+    found = symmetry.symmetries(model_of(load_paper("push-stationary")))  # a group of four
+    part = symmetry.half_spaces([symmetry.in_l(s) for s in found])
+    rng = np.random.default_rng(5)
+    base = rng.normal(size=(30, 6))
+    group = [np.ones(6)] + [symmetry.in_l(s) for s in found]
+    directions = np.vstack([base * t for t in group])[rng.permutation(120)]  # each orbit four times
+    images = symmetry.distinct_images(directions, found, part)
+    assert len(images) == 30 and np.all(images[:, list(part)] >= 0)
+    for v in images:  # an image of one of the directions given
+        assert min(np.abs(directions * t - v).max(axis=1).min() for t in group) == 0.0
+    assert symmetry.distinct_images(directions, [], ()) is directions

@@ -272,7 +272,8 @@ class Bracket:
     def weakest_facets(self, count: int = 6) -> None:
         """Try the directions where single patterns are weakest: u_f of the facets with b_f below
         the upper bound (z_j(u_f) = b_f there when f limits it), those not tried before. The pool's
-        max at them, lowest first, is polished and evaluated exactly."""
+        max at them, lowest first, is polished and evaluated exactly (of an orbit of the scene's
+        symmetries, one: the pool's patterns are closed under them, so its max is the same there)."""
         pool = self.pool
         tried = self.tried = np.concatenate([self.tried, np.zeros(len(pool.offsets) - len(self.tried), dtype=bool)])
         rows = np.flatnonzero((pool.offsets > 0) & (pool.offsets < self.upper) & ~tried)
@@ -280,10 +281,11 @@ class Bracket:
             return
         rows = rows[np.argsort(pool.offsets[rows], kind="stable")[:WEAKEST_FACETS]]
         tried[rows] = True
-        best = pool.most(pool.normals[rows], self.upper, self.compiled)
+        where = symmetry.distinct_images(pool.normals[rows], self.symmetries, self.half_spaces)
+        best = pool.most(where, self.upper, self.compiled)
         for i in np.argsort(best, kind="stable")[:count]:
             if best[i] < self.upper:
-                self.polish(pool.normals[rows[i]])
+                self.polish(where[i])
 
     def _footprint(self) -> int:
         """Bytes the bracket's tables take now: the pool's facets, the mesh and the frontier."""

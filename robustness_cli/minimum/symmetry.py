@@ -147,6 +147,22 @@ def half_spaces(signs) -> tuple[int, ...]:
     return tuple(sorted(pivots))
 
 
+def distinct_images(directions, found, coordinates) -> np.ndarray:
+    """The images of ``directions`` (rows) in {l_k >= 0, k in coordinates} under the group of
+    ``found`` (those ``half_spaces`` gave the coordinates of), each once, in order of first
+    appearance: one direction per orbit."""
+    if not coordinates:
+        return directions
+    group = {(1.0,) * 6}
+    for s in found:
+        group |= {tuple(in_l(s) * np.array(g)) for g in group}
+    by_part = {tuple(np.array(g)[list(coordinates)] > 0): np.array(g) for g in group}  # one per sign pattern on K
+    signs = np.array([by_part[tuple(row)] for row in (directions[:, list(coordinates)] >= 0)])
+    images = directions * signs
+    _, first = np.unique(images, axis=0, return_index=True)
+    return images[np.sort(first)]
+
+
 def cells_in(dirs, cells, coordinates) -> np.ndarray:
     """The cells whose every vertex has l_k >= 0 at the given coordinates."""
     if not coordinates:
