@@ -70,7 +70,7 @@ def confirmed(found, result, patterns=None) -> list[Symmetry]:
     dirs = np.asarray(result.model.directions, dtype=float)
     values, exact = np.asarray(result.direction_values, dtype=float), np.asarray(result.direction_exact, dtype=bool)
     unit = result.value_unit
-    codes = None if patterns is None else np.array(patterns, dtype=np.int64).reshape(len(patterns), -1)
+    codes = None if patterns is None else np.array(patterns, dtype=np.int64).reshape(len(patterns), result.model.size)
     listed = None if codes is None else set(_rows(codes))
     kept = []
     for s in found:
