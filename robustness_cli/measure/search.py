@@ -253,16 +253,17 @@ class DirectionSearch:
         differ = eligible[kinds > 1]
         holds = None
         if x is not None:
-            holds = self.ps.admission.code_holds(self.ps.lp.friction(x))  # (contacts, codes)
-            score = (~holds.ravel()[self.ps.admission.flat[group]]).sum(axis=0)[differ]
+            holds = self.ps.admission.holds(self.ps.lp.friction(x), group)  # (patterns of the group, contacts)
+            score = (~holds).sum(axis=0)[differ]
         else:
             score = kinds[kinds > 1]
         k = int(differ[np.argmax(score)])  # the first of the highest
         column = self.ps.codes[group, k]
         codes, first = np.unique(column, return_index=True)
-        codes = codes[np.argsort(first)]  # in order of appearance
+        order = np.argsort(first)  # in order of appearance
+        codes, first = codes[order], first[order]
         if holds is not None:  # the codes x meets at contact k last: popped first
-            codes = codes[np.argsort(holds[k, codes], kind="stable")]
+            codes = codes[np.argsort(holds[first, k], kind="stable")]
         return [group[column == c] for c in codes]
 
     def _may_reach(self) -> np.ndarray:

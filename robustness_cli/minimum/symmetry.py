@@ -85,10 +85,15 @@ def confirmed(found, result, patterns=None) -> list[Symmetry]:
     signs = {tuple(s.signs) for s in kept} | {(1.0, 1.0, 1.0)}
     group = {(1.0, 1.0, 1.0)}
     for s in kept:
-        grown = group | {tuple(s.signs * np.array(g)) for g in group}
+        grown = _with_products(group, s.signs)
         if grown <= signs:
             group = grown
     return [s for s in kept if tuple(s.signs) in group]
+
+
+def _with_products(group: set, signs) -> set:
+    """A set of sign vectors (tuples) with their products with ``signs`` added."""
+    return group | {tuple(np.asarray(signs) * np.array(g)) for g in group}
 
 
 def _rows(codes) -> list:
@@ -155,7 +160,7 @@ def distinct_images(directions, found, coordinates) -> np.ndarray:
         return directions
     group = {(1.0,) * 6}
     for s in found:
-        group |= {tuple(in_l(s) * np.array(g)) for g in group}
+        group = _with_products(group, in_l(s))
     by_part = {tuple(np.array(g)[list(coordinates)] > 0): np.array(g) for g in group}  # one per sign pattern on K
     signs = np.array([by_part[tuple(row)] for row in (directions[:, list(coordinates)] >= 0)])
     images = directions * signs
